@@ -1,0 +1,1 @@
+"""The subcommands of `kcm`, one module per group; `cli.py` registers them."""
