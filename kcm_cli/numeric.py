@@ -1,0 +1,69 @@
+"""Numbers for the KCM: F and JF as fast numpy functions of (pose, design).
+
+Everything numerical in kcm (witnesses, assembly, checks, C-space tracing) goes through
+`NumericKCM`, so the matrices that are evaluated are exactly the ones that are printed.
+"""
+from __future__ import annotations
+
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+import sympy
+
+from .kcm import KCM
+
+
+class NumericKCM:
+    """F(u; δ) and JF(u; δ) lambdified once; u in KCM column order, δ in parameter order."""
+
+    def __init__(self, kcm: KCM):
+        self.kcm = kcm
+        self.pose = kcm.pose.symbols
+        self.params = kcm.mechanism.design_symbols
+        args = (sympy.Matrix(self.pose), sympy.Matrix(self.params))
+        self._F = sympy.lambdify(args, kcm.equations, modules="numpy", cse=True)
+        self._J = sympy.lambdify(args, kcm.jacobian(), modules="numpy", cse=True)
+
+    @property
+    def c(self) -> int:
+        return self.kcm.c
+
+    @property
+    def p(self) -> int:
+        return self.kcm.p
+
+    def design_vector(self, design: Optional[Dict] = None) -> np.ndarray:
+        """δ as a vector: the file's values, overridden by `design` (names or symbols)."""
+        values = {p.name: p.value for p in self.kcm.mechanism.parameters}
+        for k, v in (design or {}).items():
+            values[getattr(k, "name", k)] = v
+        missing = [n for n, v in values.items() if v is None]
+        if missing:
+            raise ValueError("no value for parameter(s) " + ", ".join(missing))
+        return np.array([float(values[p.name]) for p in self.kcm.mechanism.parameters])
+
+    def F(self, u: Sequence[float], delta: Sequence[float]) -> np.ndarray:
+        return np.asarray(self._F(np.asarray(u, float), np.asarray(delta, float)),
+                          dtype=float).reshape(self.c)
+
+    def J(self, u: Sequence[float], delta: Sequence[float]) -> np.ndarray:
+        return np.asarray(self._J(np.asarray(u, float), np.asarray(delta, float)),
+                          dtype=float).reshape(self.c, self.p)
+
+    def singular_values(self, u, delta) -> np.ndarray:
+        return np.linalg.svd(self.J(u, delta), compute_uv=False)
+
+    def sigma_min(self, u, delta) -> float:
+        """The smallest of the c singular values of JF (0 at a C-space singularity)."""
+        s = self.singular_values(u, delta)
+        return float(s[-1]) if len(s) >= self.c else 0.0
+
+    def relative_sigma_min(self, u, delta) -> float:
+        s = self.singular_values(u, delta)
+        if len(s) < self.c:
+            return 0.0
+        return float(s[-1] / max(s[0], 1e-300))
+
+    def rank(self, u, delta, rtol: float = 1e-9) -> int:
+        s = self.singular_values(u, delta)
+        return int(np.sum(s > rtol * max(s[0] if len(s) else 0.0, 1.0)))
