@@ -1,2 +1,263 @@
-"""(placeholder: filled by its owner)"""
-COMMANDS = ()
+"""`kcm graph`, `kcm equations`, `kcm jacobian`, `kcm schema`, `kcm analyze`.
+
+Thin: parse options, call the core, hand the result to a reporter (kcm_cli.report). sympy
+is imported inside the commands, numpy only under `--at` (start-up stays that of Python
+plus sympy).
+"""
+from __future__ import annotations
+
+import importlib
+import re
+import sys
+from typing import Dict, Sequence
+
+import click
+
+from .common import Exit, format_option, load_or_exit, mechanism_argument, timeout_option
+
+_ASSIGNMENT = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*(.*\S)\s*$")
+
+
+def parse_assignments(texts: Sequence[str], option: str) -> Dict[str, float]:
+    """'theta_link1=0.3,x_link1=pi/2' (one or more options) → {name: float}.
+
+    Values are numbers or constant expressions of the file grammar (pi, sqrt, ...), parsed
+    by the safe parser. Raises click.BadParameter with a one-line message.
+    """
+    from ..expressions import ExpressionError, parse_expression
+
+    out: Dict[str, float] = {}
+    for text in texts:
+        for item in text.split(","):
+            if not item.strip():
+                raise click.BadParameter(f"empty item in {text!r}; expected NAME=VALUE,...",
+                                         param_hint=option)
+            m = _ASSIGNMENT.match(item)
+            if not m:
+                raise click.BadParameter(f"{item.strip()!r} is not NAME=VALUE", param_hint=option)
+            name, value = m.group(1), m.group(2)
+            if name in out:
+                raise click.BadParameter(f"{name} given twice", param_hint=option)
+            try:
+                number = float(parse_expression(value, {}))
+            except (ExpressionError, TypeError, ValueError) as err:
+                msg = getattr(err, "message", None) or str(err) or "not a real number"
+                raise click.BadParameter(f"{name}={value}: {msg}", param_hint=option)
+            out[name] = number
+    return out
+
+
+def _at_option(f):
+    return click.option(
+        "--at", "at", multiple=True, metavar="NAME=VALUE,...",
+        help="Evaluate numerically at these pose values (others 0; branch signs eps_J +1) "
+             "and print rank, corank and singular values.")(f)
+
+
+def _set_option(f):
+    return click.option("--set", "overrides", multiple=True, metavar="NAME=VALUE,...",
+                        help="Override design parameter values of the file (with --at).")(f)
+
+
+def _simplify_option(default_help: str):
+    def deco(f):
+        return click.option("--simplify/--no-simplify", default=None,
+                            help="Fold trigonometric sums for display (sympy.trigsimp; "
+                                 f"slower). Default: {default_help}.")(f)
+    return deco
+
+
+def _emit(kind: str, fmt: str, *args, **kwargs) -> None:
+    from .. import report
+
+    report.emit(kind, fmt, *args, **kwargs)
+
+
+# ----------------------------------------------------------------------------- graph
+
+
+@click.command("graph")
+@mechanism_argument
+@format_option
+def graph_cmd(file, fmt):
+    """The mechanism graph: links, joints, a basis of independent loops and the counts
+    k, t, p = 3k, c = 2t, d, μ = p − c, with the Grübler–Kutzbach mobility."""
+    from ..graph import build_graph
+
+    mech = load_or_exit(file)
+    _emit("graph", fmt, mech, build_graph(mech))
+
+
+# ------------------------------------------------------------------------- equations
+
+
+@click.command("equations")
+@mechanism_argument
+@format_option
+@_simplify_option("no")
+def equations_cmd(file, fmt, simplify):
+    """The kinematic constraint map F: its c equations F = 0 on the pose parameters
+    theta_L, x_L, y_L, two per joint in file order (the paper's Eqs. 11, 16)."""
+    from ..kcm import compile_kcm
+
+    mech = load_or_exit(file)
+    _emit("equations", fmt, compile_kcm(mech), simplify=bool(simplify))
+
+
+# -------------------------------------------------------------------------- jacobian
+
+
+@click.command("jacobian")
+@mechanism_argument
+@click.option("--reduced", is_flag=True,
+              help="Eliminate unit pivots and P-joint angle branches (Eqs. 12, 17); the "
+                   "corank on the C-space is preserved.")
+@_at_option
+@_set_option
+@format_option
+@_simplify_option("no")
+def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
+    """The c × p Jacobian JF of the KCM (Eq. 8), or with --reduced the reduced matrix and
+    what was eliminated. With --at, also its rank, corank and singular values there."""
+    values = parse_assignments(at, "--at") if at else None
+    design = parse_assignments(overrides, "--set") if overrides else None
+    if design and values is None:
+        raise click.UsageError("--set only applies together with --at")
+    from ..kcm import compile_kcm, reduce_kcm
+
+    mech = load_or_exit(file)
+    kcm = compile_kcm(mech)
+    target = reduce_kcm(kcm) if reduced else kcm
+    evaluation = None
+    if values is not None:
+        from ..evaluate import evaluate_jacobian, evaluate_reduced
+
+        try:
+            evaluation = (evaluate_reduced if reduced else evaluate_jacobian)(
+                target, values, design)
+        except ValueError as err:
+            raise click.BadParameter(str(err), param_hint="--set" if "design" in str(err)
+                                     else "--at")
+    _emit("reduced" if reduced else "jacobian", fmt, target, evaluation,
+          simplify=bool(simplify))
+
+
+# ---------------------------------------------------------------------------- schema
+
+
+@click.command("schema")
+@click.option("--format", "fmt", type=click.Choice(["json"]), default="json",
+              show_default=True, help="Output format (the schema is JSON).")
+def schema_cmd(fmt):
+    """The JSON Schema of mechanism files, for editors and check-jsonschema."""
+    import json
+
+    from ..schema import schema
+
+    sys.stdout.write(json.dumps(schema(), indent=2) + "\n")
+
+
+# --------------------------------------------------------------------------- analyze
+
+
+def _singular_module():
+    """kcm_cli.singular when it is installed; None before part 2 exists."""
+    try:
+        return importlib.import_module("kcm_cli.singular")
+    except ModuleNotFoundError as err:
+        if err.name == "kcm_cli.singular":
+            return None
+        raise
+
+
+@click.command("analyze")
+@mechanism_argument
+@format_option
+@timeout_option
+@_simplify_option("yes for text and latex, no for json")
+def analyze_cmd(file, fmt, timeout, simplify):
+    """The report to read first: the mechanism, its graph counts, the KCM, the reduced
+    Jacobian, and the singular set with its Grashof-type conditions."""
+    from .. import report
+    from ..graph import build_graph
+    from ..kcm import compile_kcm, reduce_kcm
+
+    if simplify is None:
+        simplify = fmt != "json"
+    mech = load_or_exit(file)
+    stages = {"mechanism": mech}
+    notes = []
+
+    def overview(**kw):
+        return report.Overview(notes=tuple(notes), **{**stages, **kw})
+
+    # Text and LaTeX print each stage as it finishes, so a timeout still shows them; JSON
+    # is one object at the end, with what finished.
+    streamed = fmt != "json"
+
+    try:
+        if streamed:
+            report.emit("mechanism", fmt, mech)
+        stages["graph"] = build_graph(mech)
+        if streamed:
+            _gap(fmt)
+            report.emit("graph", fmt, mech, stages["graph"])
+        stages["kcm"] = compile_kcm(mech)
+        if streamed:
+            _gap(fmt)
+            report.emit("equations", fmt, stages["kcm"], simplify=simplify)
+        stages["reduction"] = reduce_kcm(stages["kcm"])
+        if streamed:
+            _gap(fmt)
+            report.emit("reduced", fmt, stages["reduction"], simplify=simplify)
+        singular = _singular_module()
+        if singular is None:
+            notes.append("singular-set analysis not available (kcm_cli.singular missing)")
+        else:
+            stages["analysis"] = singular.analyse(mech, timeout=timeout)
+            if streamed:
+                _gap(fmt)
+                report.emit("conditions", fmt, stages["analysis"],
+                            pose_names=stages["kcm"].pose.names)
+    except TimeoutError as err:
+        partial = getattr(err, "analysis", None)
+        if partial is not None:
+            stages["analysis"] = partial
+            if streamed:
+                _gap(fmt)
+                report.emit("conditions", fmt, partial, pose_names=stages["kcm"].pose.names)
+        why = f"time budget of {timeout:g} s ran out: {err}"
+        if streamed:
+            _gap(fmt)
+            _note(fmt, "Stopped: " + why)
+        else:
+            report.emit("overview", fmt, overview(complete=False, timed_out=why))
+        raise Exit(3)
+    analysis = stages.get("analysis")
+    complete = analysis is None or analysis.complete
+    if streamed:
+        for n in notes:
+            _gap(fmt)
+            _note(fmt, n)
+    else:
+        report.emit("overview", fmt, overview(complete=complete), simplify=simplify)
+    if not complete:
+        raise Exit(3)
+
+
+def _gap(fmt: str) -> None:
+    sys.stdout.write("\n")
+    sys.stdout.flush()
+
+
+def _note(fmt: str, text: str) -> None:
+    if fmt == "latex":
+        sys.stdout.write("% " + text + "\n")
+    else:
+        from ..report import write
+        from ..report.text import T
+
+        write("text", T(text, "bold"))
+
+
+COMMANDS = (graph_cmd, equations_cmd, jacobian_cmd, schema_cmd, analyze_cmd)

@@ -1,0 +1,81 @@
+"""Reporters: result objects in, output out (STYLE.md §4, §6) — never the other way round.
+
+One registry per kind of result, `{"text": ..., "json": ..., "latex": ...}`:
+
+- ``jsonout`` functions return JSON-ready dicts (the FORMAT.md shapes),
+- ``latex`` functions return LaTeX source (str), ready to paste into a paper,
+- ``text`` functions return rich renderables (tables, panels).
+
+`emit(kind, fmt, *args)` picks the reporter and writes its output to stdout. Modules are
+imported on first use, so `--format json` never imports rich.
+
+Kinds and their arguments:
+
+======== ==================================== =============================================
+kind     arguments                            result
+======== ==================================== =============================================
+graph    (mech, graph)                        `kcm graph`
+equations (kcm)                               `kcm equations` (the KCM, Eqs. 11, 16)
+jacobian (kcm, evaluation=None)               `kcm jacobian` (JF, Eq. 8)
+reduced  (reduction, evaluation=None)         `kcm jacobian --reduced` (Eqs. 12, 17)
+conditions (analysis, pose_names=None)        `kcm grashof` / `kcm singular` (Analysis)
+overview (overview)                           `kcm analyze`
+======== ==================================== =============================================
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+from dataclasses import dataclass
+from typing import Any, Callable, Optional, Tuple
+
+FORMATS = ("text", "json", "latex")
+_MODULES = {"text": "text", "json": "jsonout", "latex": "latex"}
+KINDS = ("graph", "equations", "jacobian", "reduced", "conditions", "mechanism", "overview")
+
+REGISTRY = {kind: {fmt: f"{_MODULES[fmt]}:{kind}" for fmt in FORMATS} for kind in KINDS}
+
+
+@dataclass(frozen=True)
+class Overview:
+    """What `kcm analyze` found: every stage that finished (later ones may be None)."""
+
+    mechanism: Any  # model.Mechanism
+    graph: Any = None  # graph.MechanismGraph
+    kcm: Any = None  # kcm.KCM
+    reduction: Any = None  # kcm.Reduction
+    analysis: Any = None  # conditions.Analysis, None when not run
+    notes: Tuple[str, ...] = ()
+    complete: bool = True  # False when a stage ran out of its time budget
+    timed_out: Optional[str] = None  # which stage, and why
+
+
+def reporter(kind: str, fmt: str) -> Callable:
+    """The function that renders `kind` in format `fmt` (see the table above)."""
+    module, name = REGISTRY[kind][fmt].split(":")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
+
+
+def render(kind: str, fmt: str, *args, **kwargs):
+    """The reporter's output: a dict (json), a str (latex) or a rich renderable (text)."""
+    return reporter(kind, fmt)(*args, **kwargs)
+
+
+def write(fmt: str, document, file=None) -> None:
+    """Write one rendered document: JSON as one object, LaTeX as is, text through rich."""
+    file = file or sys.stdout
+    if fmt == "json":
+        file.write(json.dumps(document, indent=2, allow_nan=False) + "\n")
+    elif fmt == "latex":
+        file.write(document if document.endswith("\n") else document + "\n")
+    else:
+        from .text import console
+
+        console(file).print(document)
+    file.flush()
+
+
+def emit(kind: str, fmt: str, *args, file=None, **kwargs) -> None:
+    """Render `kind` in `fmt` and write it to `file` (stdout)."""
+    write(fmt, render(kind, fmt, *args, **kwargs), file=file)

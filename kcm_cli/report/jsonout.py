@@ -1,0 +1,259 @@
+"""JSON reporters: the FORMAT.md shapes, as dicts ready for `json.dumps`.
+
+Expressions are `sympy.sstr` strings, which `sympy.sympify(s, locals=names)` reads back with
+the file's parameter and pose names (and the reduction's sign names `eps_J`). Every list
+keeps the order of its source (file order, KCM row order, column order); no output depends
+on dict or hash order.
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, Iterable, List, Optional, Sequence
+
+import sympy
+
+from . import names as _names
+
+
+def expr(e) -> str:
+    """One expression as a string that `sympify` reads back."""
+    return sympy.sstr(e) if isinstance(e, sympy.Basic) else str(e)
+
+
+def number(x) -> Optional[float]:
+    """A finite float, or None (JSON has no NaN or infinity)."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _matrix(m, simplify=False) -> List[List[str]]:
+    return [[expr(_names.shown(m[i, j], simplify)) for j in range(m.shape[1])] for i in range(m.shape[0])]
+
+
+def _row_labels(kcm, rows: Iterable[int]) -> List[Dict]:
+    mech = kcm.mechanism
+    out = []
+    for i in rows:
+        joint, k = kcm.rows[i]
+        out.append({"row": i + 1, "joint": joint,
+                    "equation": _names.row_kind(mech.joint(joint).type.value, k)})
+    return out
+
+
+# ------------------------------------------------------------------------- the mechanism
+
+
+def mechanism(mech) -> Dict:
+    """The file's content, normalised: what the other reports are about."""
+    def vec(v):
+        return [expr(c) for c in v]
+
+    joints = []
+    for j in mech.joints:
+        d = {"name": j.name, "type": j.type.value, "plus": j.plus, "minus": j.minus,
+             "points": [vec(p) for p in j.points]}
+        if j.directions is not None:
+            d["directions"] = [vec(r) for r in j.directions]
+        joints.append(d)
+    return {
+        "name": mech.name,
+        "description": mech.description,
+        "source": mech.source,
+        "parameters": [{"name": p.name, "value": number(p.value), "positive": p.positive,
+                        "nonzero": p.nonzero, "angle": p.angle} for p in mech.parameters],
+        "links": [l.name for l in mech.links],
+        "base": mech.base,
+        "joints": joints,
+    }
+
+
+def graph(mech, g) -> Dict:
+    """`kcm graph`: links, joints, the loop basis (each by its joints) and the counts."""
+    types = {j.name: j.type.value for j in mech.joints}
+    return {
+        "mechanism": mech.name,
+        "links": list(g.links),
+        "base": g.base,
+        "joints": [{"name": n, "type": types[n], "plus": p, "minus": m}
+                   for n, p, m in g.joints],
+        "loops": [{"joints": list(l.joints), "links": list(l.links)} for l in g.loops],
+        "k": g.k, "t": g.t, "p": g.p, "c": g.c, "d": g.d,
+        "mobility": g.mobility, "gruebler": g.gruebler,
+    }
+
+
+# --------------------------------------------------------------------------- the KCM
+
+
+def equations(kcm, simplify: bool = False) -> Dict:
+    """`kcm equations`: the KCM, c strings in file order (FORMAT.md)."""
+    return {
+        "mechanism": kcm.mechanism.name,
+        "pose": list(kcm.pose.names),
+        "parameters": [p.name for p in kcm.mechanism.parameters],
+        "equations": [expr(_names.shown(e, simplify)) for e in kcm.equations],
+        "rows": _row_labels(kcm, range(kcm.c)),
+    }
+
+
+def at_keys(ev) -> Dict:
+    """The `--at` keys added to a Jacobian report."""
+    return {
+        "at": dict(ev.at),
+        "design": dict(ev.design),
+        "rank": ev.rank,
+        "corank": ev.corank,
+        "singular_values": [number(s) for s in ev.singular_values],
+        "residual": number(ev.residual),
+        "rtol": ev.rtol,
+    }
+
+
+def jacobian(kcm, evaluation=None, simplify: bool = False) -> Dict:
+    """`kcm jacobian`: JF of Eq. 8, c × p, columns in pose order."""
+    out = {
+        "mechanism": kcm.mechanism.name,
+        "rows": kcm.c,
+        "cols": kcm.p,
+        "variables": list(kcm.pose.names),
+        "parameters": [p.name for p in kcm.mechanism.parameters],
+        "matrix": _matrix(kcm.jacobian(), simplify),
+        "row_labels": _row_labels(kcm, range(kcm.c)),
+        "reduced": False,
+    }
+    if evaluation is not None:
+        out.update(at_keys(evaluation))
+    return out
+
+
+def branch_relation(red, b) -> str:
+    """"theta_link4 = theta_link1 + n*pi" for a P joint's angle branch."""
+    pose = red.kcm.pose
+    rhs = sympy.Integer(0)
+    if b.other is not None:
+        rhs += pose.theta(b.other)
+    rhs += b.offset
+    text = expr(rhs)
+    if rhs == 0:
+        return f"{pose.theta(b.link).name} = n*pi"
+    return f"{pose.theta(b.link).name} = {text} + n*pi"
+
+
+def reduced(red, evaluation=None, simplify: bool = False) -> Dict:
+    """`kcm jacobian --reduced`: the reduced matrix (Eqs. 12, 17), its own variables, and what
+    the reduction eliminated (unit pivots, P-joint angle branches)."""
+    kcm = red.kcm
+    m = red.jacobian()
+    out = {
+        "mechanism": kcm.mechanism.name,
+        "rows": m.shape[0],
+        "cols": m.shape[1],
+        "variables": [v.name for v in red.variables],
+        "parameters": [p.name for p in kcm.mechanism.parameters],
+        "signs": [s.name for s in red.signs],
+        "matrix": _matrix(m, simplify),
+        "row_labels": _row_labels(kcm, red.rows),
+        "equations": [expr(_names.shown(e, simplify)) for e in red.equations],
+        "reduced": True,
+        "full": {"rows": kcm.c, "cols": kcm.p},
+        "eliminated": [{"variable": pv.variable.name, "value": expr(pv.value),
+                        "joint": pv.joint, "row": pv.row + 1} for pv in red.pivots],
+        "branches": [{"joint": b.joint, "relation": branch_relation(red, b),
+                      "sign": b.sign.name, "link": b.link, "row": b.row + 1,
+                      "cos": expr(b.cos_value), "sin": expr(b.sin_value)}
+                     for b in red.branches],
+        "corank_preserved": True,
+    }
+    if evaluation is not None:
+        out.update(at_keys(evaluation))
+    return out
+
+
+# ------------------------------------------------------------ the singular analysis
+
+
+def _ordered(d: Dict, order: Sequence[str]) -> Dict:
+    """`d` with keys in `order` first, then the rest in natural order (never dict order)."""
+    keys = [k for k in order if k in d] + sorted((k for k in d if k not in order),
+                                                  key=_names.natural_key)
+    return {k: number(d[k]) for k in keys}
+
+
+def witness(w, parameters: Sequence[str] = (), pose_names: Optional[Sequence[str]] = None):
+    if w is None:
+        return None
+    return {
+        "design": _ordered(w.design, parameters),
+        "pose": _ordered(w.pose, pose_names or ()),
+        "sigma_min": number(w.sigma_min),
+        "residual": number(w.residual),
+        "corank": w.corank,
+        "factor": w.factor,
+        "found": w.found,
+    }
+
+
+def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
+    """One condition in the FORMAT.md `grashof` shape."""
+    out = {
+        "id": c.id,
+        "corank": c.corank,
+        "support": list(c.support),
+        "factors": [] if c.all_of is not None else [expr(f) for f in c.factors],
+        "compact": c.compact,
+        "system": None if c.system is None else {
+            "equations": [expr(e) for e in c.system.equations],
+            "unknowns": [getattr(u, "name", str(u)) for u in c.system.unknowns],
+            "reason": c.system.reason},
+        "pose_conditions": list(c.pose_conditions),
+        "witness": witness(c.witness, parameters, pose_names),
+    }
+    if c.all_of is not None:
+        out["all_of"] = [expr(e) for e in c.all_of]
+    out.update({
+        "dropped": [{"factor": expr(f), "reason": r} for f, r in c.dropped],
+        "codimension": c.codimension,
+        "reading": c.reading,
+        "loops": [list(l) for l in c.loops],
+        "notes": list(c.notes),
+    })
+    return out
+
+
+def conditions(analysis, pose_names: Optional[Sequence[str]] = None) -> Dict:
+    """`kcm grashof`: the FORMAT.md object."""
+    params = list(analysis.parameters)
+    return {
+        "mechanism": analysis.mechanism,
+        "parameters": params,
+        "conditions": [condition(c, params, pose_names) for c in analysis.conditions],
+        "notes": list(analysis.notes),
+        "complete": analysis.complete,
+    }
+
+
+# -------------------------------------------------------------------------- kcm analyze
+
+
+def overview(ov, simplify: bool = False) -> Dict:
+    """`kcm analyze`: every stage that finished; `conditions` is the `kcm grashof` list."""
+    pose_names = list(ov.kcm.pose.names) if ov.kcm is not None else None
+    out = {
+        "mechanism": mechanism(ov.mechanism),
+        "graph": graph(ov.mechanism, ov.graph) if ov.graph is not None else None,
+        "equations": equations(ov.kcm, simplify) if ov.kcm is not None else None,
+        "reduced_jacobian": reduced(ov.reduction, simplify=simplify) if ov.reduction is not None else None,
+        "parameters": [p.name for p in ov.mechanism.parameters],
+        "conditions": None,
+        "analysis": None,
+    }
+    if ov.analysis is not None:
+        a = conditions(ov.analysis, pose_names)
+        out["conditions"] = a["conditions"]
+        out["analysis"] = {"notes": a["notes"], "complete": a["complete"]}
+    out["notes"] = list(ov.notes)
+    out["complete"] = ov.complete
+    out["timed_out"] = ov.timed_out
+    return out

@@ -1,0 +1,353 @@
+"""Text reporters: rich tables and panels for a terminal (`--format text`, the default).
+
+Each function returns a rich renderable; `kcm_cli.report.write` prints it. Dynamic strings
+always go in as `rich.text.Text`, so brackets in expressions are never read as markup.
+Expressions are shown with `sympy.sstr`: the names are the ones `--at` and JSON use.
+"""
+from __future__ import annotations
+
+from typing import List, Optional, Sequence
+
+import sympy
+from rich import box
+from rich.console import Console, Group
+from rich.panel import Panel
+from rich.table import Table
+from rich.text import Text
+
+from . import names as _names
+
+
+def console(file=None) -> Console:
+    """The console reporters print on: no colour codes or wrapping tricks when piped."""
+    return Console(file=file, highlight=False, soft_wrap=False, emoji=False)
+
+
+def T(s, style: Optional[str] = None) -> Text:
+    return Text(str(s), style=style or "")
+
+
+def expr(e) -> str:
+    return sympy.sstr(e) if isinstance(e, sympy.Basic) else str(e)
+
+
+def _num(x) -> str:
+    return "-" if x is None else f"{float(x):.6g}"
+
+
+def _heading(s: str) -> Text:
+    return Text(s, style="bold")
+
+
+def _kv(rows) -> Table:
+    t = Table.grid(padding=(0, 2))
+    t.add_column(style="bold", no_wrap=True)
+    t.add_column()
+    for k, v in rows:
+        t.add_row(T(k), v if isinstance(v, (Text, Table, Group)) else T(v))
+    return t
+
+
+def _row_label(kcm, i: int) -> str:
+    joint, k = kcm.rows[i]
+    return f"{joint} {_names.row_kind(kcm.mechanism.joint(joint).type.value, k)}"
+
+
+# ------------------------------------------------------------------------- the mechanism
+
+
+def mechanism(mech):
+    params = Table(box=box.SIMPLE_HEAD, title=None, show_edge=False)
+    for col in ("parameter", "value", "assumptions"):
+        params.add_column(col)
+    for p in mech.parameters:
+        flags = [f for f, on in (("positive", p.positive), ("nonzero", p.nonzero),
+                                 ("angle", p.angle)) if on]
+        params.add_row(T(p.name), T(_num(p.value) if p.value is not None else "(none)"),
+                       T(", ".join(flags)))
+    joints = Table(box=box.SIMPLE_HEAD, show_edge=False)
+    for col in ("joint", "type", "plus (L+)", "minus (L−)", "p+", "p−", "r+", "r−"):
+        joints.add_column(col)
+    for j in mech.joints:
+        def vec(v):
+            return "(" + ", ".join(expr(c) for c in v) + ")"
+        dirs = [vec(r) for r in j.directions] if j.directions else ["", ""]
+        joints.add_row(T(j.name), T(j.type.value), T(j.plus), T(j.minus),
+                       T(vec(j.points[0])), T(vec(j.points[1])), T(dirs[0]), T(dirs[1]))
+    head = [("name", mech.name)]
+    if mech.description:
+        head.append(("description", mech.description))
+    head += [("file", mech.source),
+             ("links", ", ".join(l.name + (" (base)" if l.name == mech.base else "")
+                                 for l in mech.links))]
+    return Group(_heading(f"Mechanism: {mech.name}"), _kv(head), Text(""), params, joints)
+
+
+def graph(mech, g):
+    types = {j.name: j.type.value for j in mech.joints}
+    joints = Table(box=box.SIMPLE_HEAD, show_edge=False)
+    for col in ("joint", "type", "plus", "minus"):
+        joints.add_column(col)
+    for n, p, m in g.joints:
+        joints.add_row(T(n), T(types[n]), T(p), T(m))
+    loops = Table(box=box.SIMPLE_HEAD, show_edge=False)
+    loops.add_column("loop")
+    loops.add_column("joints")
+    loops.add_column("links")
+    for i, l in enumerate(g.loops, 1):
+        loops.add_row(T(i), T(" – ".join(l.joints)), T(" – ".join(l.links)))
+    counts = _kv([
+        ("k", f"{g.k}   mobile links"),
+        ("t", f"{g.t}   joints"),
+        ("p = 3k", f"{g.p}   pose parameters"),
+        ("c = 2t", f"{g.c}   constraint equations"),
+        ("d", f"{g.d}   design parameters"),
+        ("μ = p − c", f"{g.mobility}   theoretical global mobility"),
+        ("Grübler–Kutzbach", f"{g.gruebler}   3(n − 1) − 2t with n = {len(g.links)} links"),
+        ("loops", f"{len(g.loops)}   independent (t − k)"),
+    ])
+    links = ", ".join(l + (" (base)" if l == g.base else "") for l in g.links)
+    parts = [_heading(f"Mechanism graph of {mech.name}"), _kv([("links", links)]), joints]
+    parts += [_heading("Loop basis"), loops] if g.loops else [T("No loops (an open chain).")]
+    parts += [_heading("Counts"), counts]
+    return Group(*parts)
+
+
+# --------------------------------------------------------------------------- the KCM
+
+
+def equations(kcm, simplify: bool = False):
+    mech = kcm.mechanism
+    t = Table(box=box.SIMPLE_HEAD, show_edge=False)
+    t.add_column("#", justify="right")
+    t.add_column("joint")
+    t.add_column("equation")
+    for i, e in enumerate(kcm.equations):
+        t.add_row(T(i + 1), T(_row_label(kcm, i)), T(f"{expr(_names.shown(e, simplify))} = 0"))
+    info = _kv([("pose", ", ".join(kcm.pose.names)),
+                ("design", ", ".join(p.name for p in mech.parameters) or "(none)")])
+    return Group(_heading(f"KCM of {mech.name}: c = {kcm.c} equations F = 0 in "
+                          f"p = {kcm.p} pose parameters"), info, t)
+
+
+class _Matrix:
+    """A symbolic matrix: a grid when it fits the width, else its non-zero entries by row."""
+
+    def __init__(self, m, cols: Sequence[str], rows: Sequence[str], simplify: bool = False):
+        self.cells = [[expr(_names.shown(m[i, j], simplify)) for j in range(m.shape[1])] for i in range(m.shape[0])]
+        self.cols, self.rows = list(cols), list(rows)
+
+    def _width(self) -> int:
+        w = max((len(r) for r in self.rows), default=0) + 3
+        for j, c in enumerate(self.cols):
+            w += max([len(c)] + [len(r[j]) for r in self.cells]) + 3
+        return w
+
+    def __rich_console__(self, console, options):
+        if not self.cols or not self.rows:
+            yield T(f"(an empty {len(self.rows)} × {len(self.cols)} matrix)")
+            return
+        if self._width() <= options.max_width:
+            t = Table(box=box.SIMPLE_HEAD, show_edge=False)
+            t.add_column("row")
+            for c in self.cols:
+                t.add_column(T(c), justify="right", no_wrap=True)
+            for label, r in zip(self.rows, self.cells):
+                t.add_row(T(label), *[T(x) for x in r])
+            yield t
+            return
+        t = Table(box=box.SIMPLE_HEAD, show_edge=False)
+        t.add_column("row")
+        t.add_column("non-zero entries  ∂F/∂u = value")
+        for label, r in zip(self.rows, self.cells):
+            entries = Text()
+            first = True
+            for c, x in zip(self.cols, r):
+                if x == "0":
+                    continue
+                if not first:
+                    entries.append("\n")
+                entries.append(f"{c}: ", style="bold")
+                entries.append(x)
+                first = False
+            t.add_row(T(label), entries if not first else T("(zero row)"))
+        yield t
+
+
+def at_table(ev, reduced: bool = False):
+    sv = ", ".join(_num(s) for s in ev.singular_values) or "(none)"
+    rows = [("at", ", ".join(f"{k}={_num(v)}" for k, v in ev.at.items()) or "(no variables)"),
+            ("design", ", ".join(f"{k}={_num(v)}" for k, v in ev.design.items()) or "(none)"),
+            ("rank", f"{ev.rank} of {ev.rows} rows"),
+            ("corank", str(ev.corank)),
+            ("singular values", sv),
+            ("max |F|", f"{_num(ev.residual)}"
+             + ("   (on the C-space)" if ev.residual <= 1e-8 else "   (NOT on the C-space)"))]
+    parts = [_heading("Evaluated"), _kv(rows)]
+    if ev.residual > 1e-8:
+        parts.append(T("This point does not satisfy F = 0; "
+                       + ("the reduced matrix has the corank of JF only on the C-space."
+                          if reduced else "JF's corank here says nothing about the C-space."),
+                       "italic"))
+    parts.append(T(f"(rank counts singular values above {ev.rtol:g} × max(σ₁, 1))", "dim"))
+    return Group(*parts)
+
+
+def jacobian(kcm, evaluation=None, simplify: bool = False):
+    m = kcm.jacobian()
+    rows = [_row_label(kcm, i) for i in range(kcm.c)]
+    parts = [_heading(f"Jacobian JF of {kcm.mechanism.name} (Eq. 8): "
+                      f"{kcm.c} × {kcm.p}"), _Matrix(m, kcm.pose.names, rows, simplify)]
+    if evaluation is not None:
+        parts.append(at_table(evaluation))
+    return Group(*parts)
+
+
+def _branch_text(red, b) -> str:
+    from .jsonout import branch_relation
+
+    return f"{branch_relation(red, b)}   ({b.sign.name} = (−1)^n = ±1)"
+
+
+def reduction_summary(red, simplify: bool = False):
+    """In words: what was eliminated, and why the corank is kept."""
+    kcm = red.kcm
+    m = red.jacobian()
+    parts = []
+    if red.pivots:
+        t = Table(box=box.SIMPLE_HEAD, show_edge=False, title=None)
+        t.add_column("eliminated")
+        t.add_column("value")
+        t.add_column("solved from")
+        for pv in red.pivots:
+            t.add_row(T(pv.variable.name), T(expr(_names.shown(pv.value, simplify))),
+                      T(f"row {pv.row + 1} ({_row_label(kcm, pv.row)})"))
+        parts += [T(f"{len(red.pivots)} unit pivot(s): each equation below has a coefficient "
+                    "±1 in one translation, is solved for it and substituted."), t]
+    if red.branches:
+        t = Table(box=box.SIMPLE_HEAD, show_edge=False)
+        t.add_column("P joint")
+        t.add_column("angle branch")
+        t.add_column("from")
+        for b in red.branches:
+            t.add_row(T(b.joint), T(_branch_text(red, b)),
+                      T(f"row {b.row + 1} ({_row_label(kcm, b.row)})"))
+        parts += [T(f"{len(red.branches)} P-joint angle(s): the joint's direction equation fixes "
+                    "the relative angle up to π (two branches)."), t]
+    if not red.pivots and not red.branches:
+        parts.append(T("Nothing to eliminate: the reduced matrix is JF itself."))
+    dropped = kcm.c - len(red.pivots) - len(red.branches) - m.shape[0]
+    if dropped:
+        parts.append(T(f"{dropped} row(s) became identically zero and were dropped "
+                       "(a constraint repeated by another joint)."))
+    parts.append(T(f"Corank is preserved: on the C-space, corank of this {m.shape[0]} × "
+                   f"{m.shape[1]} matrix = corank of the full {kcm.c} × {kcm.p} JF. A unit "
+                   "pivot removes one row and one column (Schur complement); a branch removes "
+                   "the direction row and the angle, whose derivative ±|r+||r−| is non-zero "
+                   "on the C-space.", "italic"))
+    return Group(*parts)
+
+
+def reduced(red, evaluation=None, simplify: bool = False):
+    kcm = red.kcm
+    m = red.jacobian()
+    rows = [_row_label(kcm, i) for i in red.rows]
+    parts = [_heading(f"Reduced Jacobian of {kcm.mechanism.name} (cf. Eqs. 12, 17): "
+                      f"{m.shape[0]} × {m.shape[1]}, from the {kcm.c} × {kcm.p} JF"),
+             _kv([("variables", ", ".join(v.name for v in red.variables) or "(none)"),
+                  ("signs", ", ".join(s.name for s in red.signs) or "(none)")]),
+             reduction_summary(red, simplify),
+             _Matrix(m, [v.name for v in red.variables], rows, simplify)]
+    if evaluation is not None:
+        parts.append(at_table(evaluation, reduced=True))
+    return Group(*parts)
+
+
+# ------------------------------------------------------------ the singular analysis
+
+
+def _lines(items: Sequence[str]) -> Text:
+    return Text("\n".join(items))
+
+
+def witness(w) -> Text:
+    if w is None:
+        return T("(not computed)")
+    if not w.found:
+        return T("not found" + (f" (factor {w.factor})" if w.factor else ""))
+    t = Text()
+    if w.factor:
+        t.append(f"on factor {w.factor}\n")
+    design = sorted(w.design.items(), key=lambda kv: _names.natural_key(kv[0]))
+    pose = sorted(w.pose.items(), key=lambda kv: _names.natural_key(kv[0]))
+    t.append("design: " + ", ".join(f"{k}={_num(v)}" for k, v in design) + "\n")
+    t.append("pose:   " + ", ".join(f"{k}={_num(v)}" for k, v in pose) + "\n")
+    t.append(f"σ_min = {_num(w.sigma_min)}, max |F| = {_num(w.residual)}, corank {w.corank}")
+    return t
+
+
+def condition(c):
+    rows = [("compact", T(c.compact, "bold"))]
+    if c.all_of is not None:
+        rows.append(("all of", _lines([f"{expr(e)} = 0" for e in c.all_of])))
+    elif c.factors:
+        rows.append(("any one of", _lines([f"{expr(f)} = 0" for f in c.factors])))
+    if c.system is not None:
+        rows.append(("system", _lines(
+            [f"{expr(e)} = 0" for e in c.system.equations]
+            + ["for some " + ", ".join(getattr(u, "name", str(u)) for u in c.system.unknowns)]
+            + ([f"({c.system.reason})"] if c.system.reason else []))))
+    if c.dropped:
+        rows.append(("dropped", _lines([f"{expr(f)}: {r}" for f, r in c.dropped])))
+    rows += [("support", ", ".join(c.support) or "-"),
+             ("loops", _lines([" – ".join(l) for l in c.loops]) if c.loops else T("-")),
+             ("pose conditions", _lines(list(c.pose_conditions)) if c.pose_conditions
+              else T("-")),
+             ("reading", c.reading or "-"),
+             ("codimension", str(c.codimension)),
+             ("witness", witness(c.witness))]
+    if c.notes:
+        rows.append(("notes", _lines(list(c.notes))))
+    return Panel(_kv(rows), title=T(f"{c.id}   corank {c.corank}", "bold"), title_align="left",
+                 box=box.ROUNDED, expand=False)
+
+
+def conditions(analysis, pose_names=None):
+    n = len(analysis.conditions)
+    parts = [_heading(f"Singular set and Grashof-type conditions of {analysis.mechanism}: "
+                      f"{n} condition{'s' if n != 1 else ''} on "
+                      + (", ".join(analysis.parameters) or "(no parameters)"))]
+    parts += [condition(c) for c in analysis.conditions]
+    if not analysis.conditions:
+        parts.append(T("No condition: the C-space is regular for every design."))
+    if analysis.notes:
+        parts.append(_kv([("notes", _lines(list(analysis.notes)))]))
+    if not analysis.complete:
+        parts.append(T("Incomplete: the time budget ran out before the analysis finished.",
+                       "bold"))
+    return Group(*parts)
+
+
+# -------------------------------------------------------------------------- kcm analyze
+
+
+def overview_parts(ov, simplify: bool = False) -> List:
+    """The sections of `kcm analyze`, in order, for what has finished."""
+    parts = [mechanism(ov.mechanism)]
+    if ov.graph is not None:
+        parts += [T(""), graph(ov.mechanism, ov.graph)]
+    if ov.kcm is not None:
+        parts += [T(""), equations(ov.kcm, simplify)]
+    if ov.reduction is not None:
+        parts += [T(""), reduced(ov.reduction, simplify=simplify)]
+    if ov.analysis is not None:
+        parts += [T(""), conditions(ov.analysis)]
+    if ov.notes:
+        parts += [T(""), _kv([("notes", _lines(list(ov.notes)))])]
+    if ov.timed_out:
+        parts += [T(f"Stopped: {ov.timed_out}", "bold")]
+    return parts
+
+
+def overview(ov, simplify: bool = False):
+    return Group(*overview_parts(ov, simplify))
