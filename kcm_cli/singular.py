@@ -1,0 +1,296 @@
+"""The singular set Σ of the KCM on the C-space and its Grashof-type conditions (Secs. 3–5).
+
+Pipeline stage 3: `Mechanism` → `Analysis`. The cokernel of JF at a singular point is a
+self-stress (λᵀ JF = 0: joint reactions in equilibrium on every mobile link). We enumerate
+where one can live (`supports.py`), derive for each support its pose conditions and its
+condition on the design parameters by statics (`statics.py`) — one ± sum per loop, an implicit
+system where several loops meet — and combine loops loaded at once into corank-2 conditions
+(Eq. 20). Witnesses (`witness.py`) check every condition numerically.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from itertools import combinations
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import sympy
+
+from .conditions import Analysis, Condition, System
+from .kcm import KCM, compile_kcm, cross, trig_normal
+from .model import Mechanism
+from .statics import (LoopStatics, chain_system, loop_statics, raw_system)
+from .supports import Support, supports, walk_loop
+
+
+class Budget:
+    """Wall-clock budget shared by every step; `check` also reports progress."""
+
+    def __init__(self, seconds: float, progress: Optional[Callable[[str], None]] = None):
+        self.deadline = time.monotonic() + seconds
+        self.seconds = seconds
+        self.progress = progress
+
+    def check(self, label: str) -> None:
+        if self.progress:
+            self.progress(label)
+        if time.monotonic() > self.deadline:
+            raise TimeoutError(label)
+
+    @property
+    def left(self) -> float:
+        return self.deadline - time.monotonic()
+
+
+class PartialAnalysis(TimeoutError):
+    """The budget ran out; `analysis` holds what was finished (exit status 3)."""
+
+    def __init__(self, analysis: Analysis, where: str):
+        super().__init__(f"time budget exhausted while working on {where}")
+        self.analysis = analysis
+        self.where = where
+
+
+# ---------------------------------------------------------------------------------------
+# Factors the assumptions rule out
+
+
+def screen(factors: Sequence[sympy.Expr]) -> Tuple[List[sympy.Expr], List[Tuple[sympy.Expr, str]]]:
+    """Split factors into those that can vanish and those the declared assumptions rule out
+    (`positive: true` makes l1 = 0 and d0 + l1 + l2 + d3 = 0 impossible)."""
+    kept, dropped = [], []
+    for f in factors:
+        if f.is_number and f != 0:
+            dropped.append((f, "a non-zero constant"))
+        elif f.is_positive:
+            dropped.append((f, "positive by the declared assumptions"))
+        elif f.is_negative:
+            dropped.append((f, "negative by the declared assumptions"))
+        elif f.is_zero is False:
+            dropped.append((f, "non-zero by the declared assumptions"))
+        else:
+            kept.append(f)
+    return kept, dropped
+
+
+def design_factors(expr: sympy.Expr) -> Tuple[List[sympy.Expr], List[Tuple[sympy.Expr, str]]]:
+    """Irreducible factors of a design condition, screened by the assumptions."""
+    expr = trig_normal(expr)
+    if expr == 0:
+        return [], []
+    _, fl = sympy.factor_list(expr)
+    return screen([sympy.expand(f) for f, _ in fl])
+
+
+# ---------------------------------------------------------------------------------------
+# Corank 1: one component per support
+
+
+def _joint_order(mech: Mechanism, joints) -> Tuple[str, ...]:
+    order = {j.name: i for i, j in enumerate(mech.joints)}
+    return tuple(sorted(set(joints), key=order.get))
+
+
+def _fiber(mech: Mechanism, support_links: Sequence[str], support_joints: Sequence[str]) -> int:
+    """Dimension left to the rest of the mechanism once the loaded part is fixed."""
+    k_rest = sum(1 for l in mech.mobile_links if l not in support_links)
+    t_rest = sum(1 for j in mech.joints if j.name not in support_joints)
+    floating = 0 if mech.base in support_links else 3
+    return 3 * k_rest - 2 * t_rest + floating
+
+
+def _rest_note(mech, support_links) -> Tuple[str, ...]:
+    rest = [l for l in mech.mobile_links if l not in support_links]
+    if not rest:
+        return ()
+    return (f"and the rest of the mechanism ({', '.join(rest)}) assembles in that "
+            "configuration (an open condition on the design)",)
+
+
+def loop_condition(mech: Mechanism, kcm: KCM, support: Support, ls: LoopStatics) -> Condition:
+    joints = _joint_order(mech, support.joints)
+    links = support.links
+    fiber = _fiber(mech, links, joints)
+    mu = kcm.p - kcm.c
+    notes = list(_rest_note(mech, links))
+    cid = "loop-" + "-".join(ls.walk.joints)
+    if ls.couple:
+        return Condition(cid, 1, joints, (ls.walk.joints,), (), (), "every design", (), None,
+                         (), mu - max(fiber, 0), ls.reading, tuple(notes))
+    kept, dropped = screen(ls.factors)
+    all_of = None
+    if ls.parallel:
+        # A link with two loaded slides: they must be parallel as well (codimension 2).
+        extra = [sympy.expand(e) for _, e in ls.parallel]
+        all_of = tuple(extra) + (sympy.Mul(*kept),)
+        notes.append("the slides on " + ", ".join(l for l, _ in ls.parallel) + " must be parallel")
+    if any(f == 0 for f in kept):
+        notes.append("a factor vanishes identically: every design of this family is singular")
+    pose = list(ls.relations) + [f"{sympy.sstr(e)} = 0   ({label})" for label, e in ls.positions]
+    if fiber < 0:
+        # The rest over-constrains the loop: its equations must be solved together with it.
+        rs = raw_system(mech, kcm, [j.name for j in mech.joints], [l.name for l in mech.links])
+        sys_ = System(rs.equations, rs.unknowns,
+                      "the rest of the mechanism is over-constrained relative to this loop")
+        return Condition(cid, 1, joints, (ls.walk.joints,), (), tuple(dropped), ls.compact, None,
+                         sys_, tuple(pose), mu + 1, ls.reading, tuple(notes))
+    return Condition(cid, 1, joints, (ls.walk.joints,), () if all_of else tuple(kept),
+                     tuple(dropped), ls.compact, all_of, None, tuple(pose),
+                     mu + (1 if all_of is None else len(all_of)) - fiber, ls.reading,
+                     tuple(notes))
+
+
+def multi_condition(mech: Mechanism, kcm: KCM, support: Support) -> Condition:
+    """A self-stress loading several loops at once (the 3-RPR's fourth component)."""
+    joints = _joint_order(mech, support.joints)
+    cs = chain_system(mech, support.chains, kcm.pose)
+    if cs is None:
+        cs = raw_system(mech, kcm, joints, support.links)
+    fiber = _fiber(mech, support.links, joints)
+    branch = support.branch_links(mech.base)
+    reading = ("a self-stress loads the chains " +
+               "; ".join("-".join(c.joints) for c in support.chains) +
+               f" together: each chain straight along its line, the lines balancing "
+               f"{', '.join(branch)}")
+    return Condition("support-" + "-".join(joints), 1, joints,
+                     tuple(c.joints for c in support.chains), (), (), "", None,
+                     System(cs.equations, cs.unknowns, cs.reason), cs.descriptions,
+                     kcm.p - kcm.c + 1 - max(fiber, 0), reading,
+                     _rest_note(mech, support.links))
+
+
+# ---------------------------------------------------------------------------------------
+# Corank 2: loops loaded at the same configuration (Eq. 20)
+
+
+def _arm_map(ls: LoopStatics) -> Dict[str, object]:
+    return {a.link: a for a in ls.arms}
+
+
+def _compatibility(a: LoopStatics, b: LoopStatics) -> List[sympy.Expr]:
+    """Both lines ℓ_a, ℓ_b fix every shared link's angle up to π: the differences of the
+    two prescribed directions must agree on all shared links (β = α = 0 mod π, Eq. 20)."""
+    ma, mb = _arm_map(a), _arm_map(b)
+    shared = [l for l in ma if l in mb and ma[l].direction is not None
+              and mb[l].direction is not None]
+    same = [l for l in shared if set(ma[l].joints) == set(mb[l].joints)]
+    out = []
+    if same:
+        for l in shared:
+            if l not in same:
+                out.append(cross(ma[l].direction, mb[l].direction))
+    elif len(shared) >= 2:
+        ref = shared[0]
+        za = complex_of(ma[ref].direction)
+        zb = complex_of(mb[ref].direction)
+        for l in shared[1:]:
+            w = (complex_of(ma[l].direction) * sympy.conjugate(complex_of(mb[l].direction))
+                 * sympy.conjugate(za) * zb)
+            out.append(sympy.im(sympy.expand(w)))
+    eqs = []
+    for e in out:
+        kept, _ = design_factors(e)
+        eqs.extend(kept)
+    return eqs
+
+
+def complex_of(v):
+    return v[0] + sympy.I * v[1]
+
+
+def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support, LoopStatics, Condition]],
+                       budget: Budget) -> List[Condition]:
+    groups: Dict[frozenset, List] = {}
+    by_chains = {frozenset(s.chains): i for i, (s, _, _) in enumerate(loops)}
+    for i, k in combinations(range(len(loops)), 2):
+        budget.check(f"corank 2: {loops[i][2].id} with {loops[k][2].id}")
+        si, sk = loops[i][0], loops[k][0]
+        shared = set(si.chains) & set(sk.chains)
+        members = {i, k}
+        if len(shared) == 1:
+            # λ_i − c λ_k cancels on the shared chain: the remaining loop is loaded too.
+            rest = frozenset(set(si.chains) ^ set(sk.chains))
+            if rest in by_chains:
+                members.add(by_chains[rest])
+        groups.setdefault(frozenset(members), [])
+    out = []
+    for members in sorted(groups, key=lambda g: sorted(g)):
+        idx = sorted(members)
+        conds = [loops[i][2] for i in idx]
+        if any(c.all_of is not None or c.system is not None or not c.factors for c in conds):
+            continue
+        compat: List[sympy.Expr] = []
+        for i, k in combinations(idx, 2):
+            for e in _compatibility(loops[i][1], loops[k][1]):
+                if not any(sympy.expand(e - f) == 0 or sympy.expand(e + f) == 0 for f in compat):
+                    compat.append(e)
+        all_of = tuple(sympy.Mul(*c.factors) for c in conds) + tuple(compat)
+        joints = _joint_order(mech, [j for c in conds for j in c.support])
+        links = [l for i in idx for l in loops[i][0].links]
+        pose = []
+        for c in conds:
+            for p in c.pose_conditions:
+                if p not in pose:
+                    pose.append(p)
+        shared_links = set(loops[idx[0]][0].links)
+        for i in idx[1:]:
+            shared_links &= set(loops[i][0].links)
+        notes = [f"the ± signs of the links shared by the loops ({', '.join(sorted(shared_links - {mech.base}))}) "
+                 "are the same in each loop's condition"] if shared_links - {mech.base} else []
+        notes += list(_rest_note(mech, links))
+        reading = ("the loops " + "; ".join("-".join(c.loops[0]) for c in conds) +
+                   " are loaded at once: a two-dimensional space of self-stresses")
+        fiber = max(0, _fiber(mech, links, joints))
+        out.append(Condition("corank2-" + "+".join(c.id for c in conds), 2, joints,
+                             tuple(c.loops[0] for c in conds), (), (),
+                             " and ".join(c.compact for c in conds)
+                             + "".join(f" and {sympy.sstr(e)} = 0" for e in compat),
+                             all_of, None, tuple(pose),
+                             kcm.p - kcm.c + len(all_of) - fiber, reading, tuple(notes)))
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+
+
+def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
+            progress: Optional[Callable[[str], None]] = None, kcm: Optional[KCM] = None,
+            seed: int = 0) -> Analysis:
+    """Every component of Σ with its Grashof-type condition; raises `PartialAnalysis` with
+    what was finished when the budget runs out."""
+    budget = Budget(timeout, progress)
+    kcm = kcm or compile_kcm(mech)
+    sups, complete = supports(mech)
+    notes = [] if complete else [
+        "more chains than the support enumeration takes: conditions may be missing"]
+    conditions: List[Condition] = []
+    loops: List[Tuple[Support, LoopStatics, Condition]] = []
+
+    def partial(where):
+        return PartialAnalysis(Analysis(mech.name, tuple(p.name for p in mech.parameters),
+                                        tuple(conditions), tuple(notes + [f"unfinished: {where}"]),
+                                        complete=False), where)
+
+    try:
+        for s in sups:
+            walk = walk_loop(s, mech.base)
+            label = "loop " + "-".join(walk.joints) if walk else "support " + "-".join(s.joints)
+            budget.check(label)
+            if walk is not None:
+                ls = loop_statics(mech, walk, kcm.pose)
+                cond = loop_condition(mech, kcm, s, ls)
+                loops.append((s, ls, cond))
+            else:
+                cond = multi_condition(mech, kcm, s)
+            conditions.append(cond)
+        conditions.extend(corank2_conditions(mech, kcm, loops, budget))
+        if witness:
+            from .witness import attach_witnesses
+
+            conditions = attach_witnesses(mech, kcm, conditions, budget, seed=seed)
+    except TimeoutError as e:
+        raise partial(str(e)) from None
+    if not sups:
+        notes.append("no loop can carry a self-stress: the C-space is never singular")
+    return Analysis(mech.name, tuple(p.name for p in mech.parameters), tuple(conditions),
+                    tuple(notes))

@@ -1,0 +1,302 @@
+"""Numerical witnesses: a design on a condition and a singular configuration of it.
+
+For a component with support S we solve, in (pose u, design δ, stresses λ_k),
+
+    F(u; δ) = 0,   JF(u; δ)ᵀ λ_k = 0,   |λ_k| = 1,   λ_k = 0 off S_k,   (λ_j · λ_k = 0)
+
+by Levenberg–Marquardt from seeded random starts, with positive parameters as exp(w) so the
+design respects its assumptions. A solution is an independent check of the symbolic result:
+its design must lie on the reported condition (a factor, the all-of set, or the implicit
+system), and JF's smallest singular value there must vanish.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import sympy
+
+from .conditions import Condition, Witness
+from .kcm import KCM
+from .model import Mechanism
+from .numeric import NumericKCM
+
+SIGMA_TOL = 1e-9  # relative smallest singular value that counts as singular
+RES_TOL = 1e-10
+
+
+class DesignMap:
+    """δ = exp(w) for positive parameters, δ = w otherwise (assumptions kept by design)."""
+
+    def __init__(self, mech: Mechanism):
+        self.positive = np.array([p.positive for p in mech.parameters], bool)
+        self.values = np.array([1.0 if p.value is None else float(p.value)
+                                for p in mech.parameters])
+
+    def delta(self, w):
+        return np.where(self.positive, np.exp(np.clip(w, -30, 30)), w)
+
+    def w_of(self, delta):
+        return np.where(self.positive, np.log(np.maximum(delta, 1e-300)), delta)
+
+    def start(self, rng) -> np.ndarray:
+        base = self.w_of(np.where(self.positive, np.abs(self.values) + 1e-3, self.values))
+        jitter = rng.normal(0.0, 0.4, size=base.shape)
+        scale = np.where(self.positive, 1.0, np.maximum(np.abs(self.values), 0.5))
+        return base + jitter * scale
+
+
+def rows_of(kcm: KCM, joints: Sequence[str]) -> List[int]:
+    return [i for i, (jn, _) in enumerate(kcm.rows) if jn in joints]
+
+
+def lambdify_design(exprs: Sequence[sympy.Expr], mech: Mechanism) -> Callable:
+    f = sympy.lambdify([sympy.Matrix(mech.design_symbols)], list(exprs), modules="numpy")
+    return lambda d: np.asarray(f(np.asarray(d, float)), dtype=float).reshape(-1)
+
+
+class SingularSystem:
+    """F = 0, JFᵀλ_k = 0, |λ_k|² = 1 (and extra design equations), with exact Jacobian.
+
+    Unknowns z = (u, w, λ_1, …): δ = exp(w) for positive parameters (DesignMap)."""
+
+    def __init__(self, kcm: KCM, stress_rows: Sequence[Sequence[int]],
+                 extra: Sequence[sympy.Expr] = ()):
+        mech = kcm.mechanism
+        self.kcm, self.rows = kcm, [list(r) for r in stress_rows]
+        self.dm = DesignMap(mech)
+        u, d = list(kcm.pose.symbols), list(mech.design_symbols)
+        J = kcm.jacobian()
+        lams, res = [], list(kcm.equations)
+        for k, rows in enumerate(self.rows):
+            lam = [sympy.Symbol(f"_lam{k}_{i}") for i in rows]
+            lams.extend(lam)
+            for col in range(J.shape[1]):
+                res.append(sum(l * J[i, col] for l, i in zip(lam, rows)))
+            res.append(sum(l ** 2 for l in lam) - 1)
+        res.extend(extra)
+        z = u + d + lams
+        self.np, self.nd, self.nl = len(u), len(d), len(lams)
+        R = sympy.Matrix(res)
+        self._f = sympy.lambdify([z], res, modules="numpy", cse=True)
+        self._j = sympy.lambdify([z], R.jacobian(z), modules="numpy", cse=True)
+        self.m = len(res)
+
+    def _full(self, x):
+        """x = (u, w, λ) → z = (u, δ, λ)."""
+        z = np.array(x, float)
+        z[self.np:self.np + self.nd] = self.dm.delta(x[self.np:self.np + self.nd])
+        return z
+
+    def residual(self, x):
+        r = np.asarray(self._f(self._full(x)), float).ravel()
+        return np.where(np.isfinite(r), r, 1e6)
+
+    def jacobian(self, x):
+        z = self._full(x)
+        jm = np.array(self._j(z), float).reshape(self.m, len(x))
+        sl = slice(self.np, self.np + self.nd)
+        jm[:, sl] *= np.where(self.dm.positive, z[sl], 1.0)  # chain rule through exp(w)
+        return np.where(np.isfinite(jm), jm, 0.0)
+
+    def split(self, x):
+        z = self._full(x)
+        u, delta = z[:self.np], z[self.np:self.np + self.nd]
+        lams, k = [], self.np + self.nd
+        for rows in self.rows:
+            lam = np.zeros(self.kcm.c)
+            lam[rows] = z[k:k + len(rows)]
+            lams.append(lam)
+            k += len(rows)
+        return u, delta, lams
+
+
+def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequence[int]],
+                   extra: Sequence[sympy.Expr] = (), tries: int = 40, seed: int = 0,
+                   deadline: Optional[float] = None, system: Optional[SingularSystem] = None):
+    """(u, δ, [λ_k]) with F = 0 and JFᵀλ_k = 0 on the given rows, or None.
+
+    Each try first assembles the mechanism (F = 0 at a jittered design) and starts the
+    stresses from JF's left singular vectors there, then solves the whole system."""
+    from scipy.optimize import least_squares
+    import time
+
+    ss = system or SingularSystem(nk.kcm, stress_rows, extra)
+    rng = np.random.default_rng(seed)
+    dm = ss.dm
+    scale = max(1.0, float(np.max(np.abs(dm.values)))) if len(dm.values) else 1.0
+    for _ in range(tries):
+        if deadline is not None and time.monotonic() > deadline:
+            break
+        w0 = dm.start(rng)
+        delta0 = dm.delta(w0)
+        u0 = np.empty(nk.p)
+        u0[0::3] = rng.uniform(-np.pi, np.pi, nk.p // 3)
+        u0[1::3] = rng.normal(0, scale, nk.p // 3)
+        u0[2::3] = rng.normal(0, scale, nk.p // 3)
+        try:
+            a = least_squares(lambda u: nk.F(u, delta0), u0, jac=lambda u: nk.J(u, delta0),
+                              method="lm" if nk.c >= nk.p else "trf", max_nfev=200)
+            uu = a.x
+            U, _, _ = np.linalg.svd(nk.J(uu, delta0))
+            parts = [uu, w0]
+            for rows in ss.rows:
+                v = U[rows, -1] if np.linalg.norm(U[rows, -1]) > 1e-3 else rng.normal(size=len(rows))
+                parts.append(v / np.linalg.norm(v))
+            x0 = np.concatenate(parts)
+            method = "lm" if ss.m >= len(x0) else "trf"
+            sol = least_squares(ss.residual, x0, jac=ss.jacobian, method=method,
+                                xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=300)
+            x, err = newton(ss, sol.x)
+        except (ValueError, np.linalg.LinAlgError, FloatingPointError):
+            continue
+        if err < RES_TOL:
+            u, delta, lams = ss.split(x)
+            # Every joint of the support must carry load: otherwise it is another component.
+            if all(_loaded(lam, rows, nk.kcm) for lam, rows in zip(lams, ss.rows)):
+                return u, delta, lams
+    return None
+
+
+def newton(ss: SingularSystem, x, steps: int = 30):
+    """Gauss–Newton with minimum-norm steps: quadratic convergence onto the solution set
+    of an under- or well-determined system from a nearby point."""
+    r = ss.residual(x)
+    err = float(np.max(np.abs(r))) if r.size else 0.0
+    for _ in range(steps):
+        if err < 1e-14 or err > 1e3:
+            break
+        step = np.linalg.lstsq(ss.jacobian(x), r, rcond=None)[0]
+        x2 = x - step
+        r2 = ss.residual(x2)
+        e2 = float(np.max(np.abs(r2)))
+        if e2 >= err:
+            break
+        x, r, err = x2, r2, e2
+    return x, err
+
+
+def _loaded(lam, rows, kcm, tol=1e-7) -> bool:
+    joints = {}
+    for i in rows:
+        joints.setdefault(kcm.rows[i][0], 0.0)
+        joints[kcm.rows[i][0]] += lam[i] ** 2
+    return all(v ** 0.5 > tol for v in joints.values())
+
+
+def make_witness(nk: NumericKCM, mech: Mechanism, u, delta, factor: Optional[str] = None) -> Witness:
+    s = nk.singular_values(u, delta)
+    rel = float(s[-1] / s[0]) if len(s) >= nk.c and s[0] > 0 else 0.0
+    corank = nk.c - int(np.sum(s > SIGMA_TOL * s[0])) if len(s) else nk.c
+    return Witness({p.name: float(v) for p, v in zip(mech.parameters, delta)},
+                   {n: float(v) for n, v in zip(nk.kcm.pose.names, u)},
+                   float(np.max(np.abs(nk.F(u, delta)))), rel, int(corank), factor, True)
+
+
+def nearest_factor(factors: Sequence[sympy.Expr], mech: Mechanism, delta) -> Tuple[int, float]:
+    """Index of the factor closest to vanishing at δ, and its first-order distance |g|/|∇g|."""
+    syms = mech.design_symbols
+    g = lambdify_design(factors, mech)(delta)
+    grads = lambdify_design([sympy.diff(f, s) for f in factors for s in syms], mech)(delta)
+    grads = grads.reshape(len(factors), len(syms))
+    d = np.abs(g) / np.maximum(np.linalg.norm(grads, axis=1), 1e-300)
+    i = int(np.nanargmin(d))
+    return i, float(d[i])
+
+
+def check_system(cond: Condition, mech: Mechanism, kcm: KCM, u, delta, lams) -> float:
+    """Max residual of an implicit condition's equations at a numerically found point."""
+    from scipy.optimize import least_squares
+
+    sysm = cond.system
+    vals = dict(zip(mech.design_symbols, [float(x) for x in delta]))
+    pose = dict(zip(kcm.pose.symbols, [float(x) for x in u]))
+    known = {s: pose[s] for s in sysm.unknowns if s in pose}
+    lam_names = {f"lambda_{jn}_{k}": i for i, (jn, k) in enumerate(kcm.rows)}
+    for s in sysm.unknowns:
+        if s.name in lam_names:
+            known[s] = float(lams[0][lam_names[s.name]])
+    free = [s for s in sysm.unknowns if s not in known]
+    exprs = [e.xreplace({**vals, **known}) for e in sysm.equations]
+    if not free:
+        return float(max(abs(complex(e.evalf())) for e in exprs))
+    f = sympy.lambdify([free], exprs, modules="numpy")
+    sol = least_squares(lambda z: np.asarray(f(z), float), np.ones(len(free)), xtol=1e-15,
+                        ftol=1e-15, gtol=1e-15)
+    return float(np.max(np.abs(sol.fun)))
+
+
+def relative_residual(exprs, mech, delta) -> float:
+    """|g(δ)| / |∇g(δ)| for the all-of equations: how far δ is from their common zero."""
+    syms = mech.design_symbols
+    g = lambdify_design(exprs, mech)(delta)
+    grads = lambdify_design([sympy.diff(e, s) for e in exprs for s in syms], mech)(delta)
+    grads = grads.reshape(len(exprs), len(syms))
+    return float(np.max(np.abs(g) / np.maximum(np.linalg.norm(grads, axis=1), 1e-300)))
+
+
+def witness_for(cond: Condition, mech: Mechanism, kcm: KCM, nk: NumericKCM, seed: int = 0,
+                deadline=None, factor: Optional[sympy.Expr] = None, tries: int = 60):
+    """A checked witness for a condition (optionally on one given factor), or a flagged one."""
+    if cond.corank == 1:
+        stress = [rows_of(kcm, cond.support)]
+    else:
+        stress = [rows_of(kcm, loop) for loop in cond.loops[:2]]
+    extra = [factor] if factor is not None else []
+    found = solve_singular(nk, mech, stress, extra=extra, seed=seed, deadline=deadline, tries=tries)
+    if found is None:
+        return Witness({}, {}, float("nan"), float("nan"), 0, None, False), None
+    u, delta, lams = found
+    label = None
+    if cond.factors:
+        i, _ = nearest_factor(cond.factors, mech, delta)
+        label = sympy.sstr(cond.factors[i])
+    return make_witness(nk, mech, u, delta, label), (u, delta, lams)
+
+
+def attach_witnesses(mech: Mechanism, kcm: KCM, conditions: Sequence[Condition], budget,
+                     seed: int = 0) -> List[Condition]:
+    import time
+
+    nk = NumericKCM(kcm)
+    out = []
+    for n, cond in enumerate(conditions):
+        budget.check(f"witness for {cond.id}")
+        w, found = witness_for(cond, mech, kcm, nk, seed=seed + n, deadline=budget.deadline)
+        notes = list(cond.notes)
+        codim = cond.codimension
+        if not w.found:
+            notes.append("no real witness found by the numerical search")
+        elif cond.factors:
+            _, dist = nearest_factor(cond.factors, mech, np.array(list(w.design.values())))
+            if dist > 1e-6:
+                notes.append(f"the witness design lies on no listed factor (distance {dist:.1e})")
+        elif cond.all_of:
+            dist = relative_residual(cond.all_of, mech, np.array(list(w.design.values())))
+            if dist > 1e-6:
+                notes.append(f"the witness design misses the all-of conditions (distance {dist:.1e})")
+        elif cond.all_of:
+            # Independent simultaneous conditions: the rank of their gradients there.
+            rank = _design_rank(cond.all_of, mech, np.array(list(w.design.values())))
+            codim = cond.codimension - len(cond.all_of) + rank
+        if w.found and cond.system is not None:
+            r = check_system(cond, mech, kcm, *found)
+            if r > 1e-6:
+                notes.append(f"witness does not satisfy the implicit system (residual {r:.1e})")
+        out.append(replace(cond, witness=w, notes=tuple(notes), codimension=codim))
+    return out
+
+
+def _design_rank(exprs, mech, delta, tol=1e-6) -> int:
+    """Number of independent equations among `exprs` at δ. A product of factors counts by
+    the factor that vanishes there (its gradient, normalised)."""
+    syms = mech.design_symbols
+    rows = []
+    for e in exprs:
+        parts = list(e.args) if isinstance(e, sympy.Mul) else [e]
+        i, _ = nearest_factor(parts, mech, delta)
+        g = lambdify_design([sympy.diff(parts[i], s) for s in syms], mech)(delta)
+        rows.append(g / max(np.linalg.norm(g), 1e-300))
+    s = np.linalg.svd(np.array(rows), compute_uv=False)
+    return int(np.sum(s > tol * max(s[0], 1.0)))
