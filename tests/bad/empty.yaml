@@ -1,0 +1,3 @@
+# Nothing but a comment.
+# expect: 1:1: $: empty file
+# schema: rejects
