@@ -80,8 +80,9 @@ def _emit(kind: str, fmt: str, *args, **kwargs) -> None:
 @mechanism_argument
 @format_option
 def graph_cmd(file, fmt):
-    """The mechanism graph: links, joints, a basis of independent loops and the counts
-    k, t, p = 3k, c = 2t, d, μ = p − c, with the Grübler–Kutzbach mobility."""
+    """The mechanism graph: loops and counts.
+
+    Counts k, t, p = 3k, c = 2t, d and μ = p − c, with the Grübler–Kutzbach mobility."""
     from ..graph import build_graph
 
     mech = load_or_exit(file)
@@ -96,8 +97,10 @@ def graph_cmd(file, fmt):
 @format_option
 @_simplify_option("no")
 def equations_cmd(file, fmt, simplify):
-    """The kinematic constraint map F: its c equations F = 0 on the pose parameters
-    theta_L, x_L, y_L, two per joint in file order (the paper's Eqs. 11, 16)."""
+    """The KCM: its c constraint equations F = 0.
+
+    Two per joint in file order, on the pose parameters theta_L, x_L, y_L of the mobile
+    links (the paper's Eqs. 11 and 16)."""
     from ..kcm import compile_kcm
 
     mech = load_or_exit(file)
@@ -117,8 +120,10 @@ def equations_cmd(file, fmt, simplify):
 @format_option
 @_simplify_option("no")
 def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
-    """The c × p Jacobian JF of the KCM (Eq. 8), or with --reduced the reduced matrix and
-    what was eliminated. With --at, also its rank, corank and singular values there."""
+    """The Jacobian JF: full, --reduced, or --at a point.
+
+    JF is the c × p matrix of Eq. 8; with --reduced, the reduced matrix of Eqs. 12 and 17
+    and what was eliminated. With --at, also its rank, corank and singular values there."""
     values = parse_assignments(at, "--at") if at else None
     design = parse_assignments(overrides, "--set") if overrides else None
     if design and values is None:
@@ -149,7 +154,9 @@ def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
 @click.option("--format", "fmt", type=click.Choice(["json"]), default="json",
               show_default=True, help="Output format (the schema is JSON).")
 def schema_cmd(fmt):
-    """The JSON Schema of mechanism files, for editors and check-jsonschema."""
+    """The JSON Schema of mechanism files.
+
+    For editors (the YAML language server) and check-jsonschema."""
     import json
 
     from ..schema import schema
@@ -176,7 +183,9 @@ def _singular_module():
 @timeout_option
 @_simplify_option("yes for text and latex, no for json")
 def analyze_cmd(file, fmt, timeout, simplify):
-    """The report to read first: the mechanism, its graph counts, the KCM, the reduced
+    """Graph, KCM, reduced Jacobian and singular set.
+
+    The report to read first: the mechanism, its graph counts, the KCM, the reduced
     Jacobian, and the singular set with its Grashof-type conditions."""
     from .. import report
     from ..graph import build_graph

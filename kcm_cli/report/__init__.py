@@ -62,11 +62,44 @@ def render(kind: str, fmt: str, *args, **kwargs):
     return reporter(kind, fmt)(*args, **kwargs)
 
 
+def dumps(obj, width: int = 96) -> str:
+    """JSON for people and programs: objects indented, short lists (and matrix rows) on one
+    line. Standard JSON (no NaN or infinity), key order as built (never sorted by hash)."""
+    return _dumps(obj, 0, width)
+
+
+def _scalar(o) -> bool:
+    return o is None or isinstance(o, (str, int, float, bool))
+
+
+def _dumps(o, level: int, width: int) -> str:
+    pad, inner = "  " * level, "  " * (level + 1)
+    if isinstance(o, dict):
+        if not o:
+            return "{}"
+        flat = json.dumps(o, allow_nan=False)
+        if all(_scalar(v) for v in o.values()) and len(flat) + len(inner) <= width:
+            return flat
+        items = [f"{inner}{json.dumps(str(k))}: {_dumps(v, level + 1, width)}" for k, v in o.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(o, (list, tuple)):
+        flat = json.dumps(list(o), allow_nan=False)
+        if all(_scalar(x) for x in o) and len(flat) + len(inner) <= width:
+            return flat
+        if all(_scalar(x) or (isinstance(x, (list, tuple)) and all(_scalar(y) for y in x))
+               for x in o):
+            rows = [inner + json.dumps(x if _scalar(x) else list(x), allow_nan=False) for x in o]
+        else:
+            rows = [inner + _dumps(x, level + 1, width) for x in o]
+        return "[\n" + ",\n".join(rows) + "\n" + pad + "]" if o else "[]"
+    return json.dumps(o, allow_nan=False)
+
+
 def write(fmt: str, document, file=None) -> None:
     """Write one rendered document: JSON as one object, LaTeX as is, text through rich."""
     file = file or sys.stdout
     if fmt == "json":
-        file.write(json.dumps(document, indent=2, allow_nan=False) + "\n")
+        file.write(dumps(document) + "\n")
     elif fmt == "latex":
         file.write(document if document.endswith("\n") else document + "\n")
     else:
