@@ -276,7 +276,6 @@ def attach_witnesses(mech: Mechanism, kcm: KCM, conditions: Sequence[Condition],
             dist = relative_residual(cond.all_of, mech, np.array(list(w.design.values())))
             if dist > 1e-6:
                 notes.append(f"the witness design misses the all-of conditions (distance {dist:.1e})")
-        elif cond.all_of:
             # Independent simultaneous conditions: the rank of their gradients there.
             rank = _design_rank(cond.all_of, mech, np.array(list(w.design.values())))
             codim = cond.codimension - len(cond.all_of) + rank

@@ -1,2 +1,73 @@
-"""(placeholder: filled by its owner)"""
-COMMANDS = ()
+"""`kcm singular` and `kcm grashof`: the singular set Σ and the Grashof-type conditions.
+
+Both run the same analysis (kcm_cli.singular.analyse); `singular` leads with the pose side
+(supports, pose conditions, codimension), `grashof` with the design side (factors). Exit 3
+with what finished when `--timeout` runs out.
+"""
+from __future__ import annotations
+
+import contextlib
+import sys
+
+import click
+
+from .common import Exit, format_option, load_or_exit, mechanism_argument, timeout_option
+
+
+@contextlib.contextmanager
+def _status(fmt: str):
+    """A rich status line on a terminal's stderr naming the component being worked on."""
+    if fmt == "json" or not sys.stderr.isatty():
+        yield None
+        return
+    from rich.console import Console
+
+    with Console(stderr=True).status("analysing…") as st:
+        yield lambda label: st.update(f"kcm: {label}")
+
+
+def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: str):
+    from .. import report
+    from ..kcm import compile_kcm
+    from ..singular import PartialAnalysis, analyse
+
+    mech = load_or_exit(file)
+    kcm = compile_kcm(mech)
+    try:
+        with _status(fmt) as progress:
+            analysis = analyse(mech, timeout=timeout, witness=witness, progress=progress,
+                               kcm=kcm, seed=seed)
+    except PartialAnalysis as part:
+        report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names)
+        click.echo(f"kcm: {part} (budget {timeout:g} s); what finished is printed above. "
+                   "Try a larger --timeout, or numeric values for some parameters.", err=True)
+        raise Exit(3)
+    report.emit("conditions", fmt, analysis, pose_names=kcm.pose.names)
+    if witness and any(c.witness is not None and not c.witness.found for c in analysis.conditions):
+        click.echo("kcm: some conditions have no numerical witness (flagged above)", err=True)
+
+
+def _options(f):
+    f = click.option("--seed", type=int, default=0, show_default=True,
+                     help="Seed of the witness search (results are deterministic).")(f)
+    f = click.option("--witness/--no-witness", default=False,
+                     help="Check every condition numerically: a design on it and a singular "
+                          "configuration (smallest singular value of JF ~ 0).")(f)
+    return timeout_option(format_option(mechanism_argument(f)))
+
+
+@click.command("grashof")
+@_options
+def grashof(file, fmt, timeout, witness, seed):
+    """Grashof-type conditions: the designs whose C-space is singular (Eqs. 14, 19, 20)."""
+    _run(file, fmt, timeout, witness, seed, "grashof")
+
+
+@click.command("singular")
+@_options
+def singular(file, fmt, timeout, witness, seed):
+    """The singular set of the KCM on the C-space, by corank, with pose conditions (Eqs. 13, 18, 20)."""
+    _run(file, fmt, timeout, witness, seed, "singular")
+
+
+COMMANDS = (grashof, singular)
