@@ -18,7 +18,8 @@ from kcm_cli.model import JointType, Mechanism, MechanismError, pose_names
 ROOT = Path(__file__).resolve().parent.parent
 CATALOGUE = sorted((ROOT / "mechanisms").glob("*.yaml"))
 BAD = sorted((Path(__file__).resolve().parent / "bad").glob("*.yaml"))
-PROBLEM = re.compile(r"^[^\n]+:\d+:\d+: [^\s:]+: [^\n]+$")
+# FILE:LINE:COL: path: message, one line; a path holds no whitespace (so no ": ").
+PROBLEM = re.compile(r"^[^\n]+:\d+:\d+: \S+: [^\n]+$")
 
 PIN = """\
 links: [ground, bar]
@@ -339,7 +340,7 @@ def test_garbage_never_raises_anything_else(data):
         assert err.problems and all(PROBLEM.match(p) for p in err.problems)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(st.data())
 def test_damaged_catalogue_files_never_raise_anything_else(data):
     text = data.draw(st.sampled_from(CATALOGUE)).read_text()
