@@ -65,13 +65,13 @@ def arm(mech: Mechanism, link: str, a: Joint, b: Joint) -> Arm:
         r1, r2 = a.direction_on(link), b.direction_on(link)
         gap = (pb[0] - pa[0], pb[1] - pa[1])
         rho = sympy.expand(cross(gap, r1)) / length(r1)
-        return Arm(link, (a.name, b.name), positive_form(sympy.simplify(rho)), perp(r1),
+        return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if rho.has(sympy.sqrt) else rho), perp(r1),
                    parallel=sympy.expand(cross(r1, r2)))
     rj, pj = (a, b) if a.type is JointType.R else (b, a)
     c, q, r = rj.point_on(link), pj.point_on(link), pj.direction_on(link)
     # Distance from the R centre to the slide line; ℓ runs along the slide's normal.
     rho = sympy.expand(cross((c[0] - q[0], c[1] - q[1]), r)) / length(r)
-    return Arm(link, (a.name, b.name), positive_form(sympy.simplify(rho)), perp(r))
+    return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if rho.has(sympy.sqrt) else rho), perp(r))
 
 
 def arms_along(mech: Mechanism, walk: Chain, closed: bool) -> List[Arm]:
@@ -83,6 +83,18 @@ def arms_along(mech: Mechanism, walk: Chain, closed: bool) -> List[Arm]:
     if closed:
         out.insert(0, arm(mech, walk.links[0], joints[-1], joints[0]))
     return out
+
+
+def declared_order(mech: Mechanism, lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
+    """Arms sorted by the declaration order of their parameters, so that conditions read as
+    the user wrote the design (d0 ± l1 ± l2 ± d3 for the RRRP, l1 ± l2 ± l3 ± l4)."""
+    rank = {p.symbol: i for i, p in enumerate(mech.parameters)}
+
+    def key(e):
+        ids = sorted(rank[s] for s in e.free_symbols if s in rank)
+        return ids or [len(rank)]
+
+    return sorted(lengths, key=key)
 
 
 def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
@@ -118,14 +130,14 @@ def angle_of(v) -> sympy.Expr:
         if isinstance(sgn * x, sympy.cos) and isinstance(sgn * y, sympy.sin) and \
                 (sgn * x).args[0] == (sgn * y).args[0]:
             return (sgn * x).args[0] + shift
-    return sympy.simplify(sympy.atan2(y, x))
+    return sympy.atan2(y, x)
 
 
 def mod_pi(e: sympy.Expr) -> sympy.Expr:
-    q = sympy.simplify(e / sympy.pi)
+    q = sympy.nsimplify(e / sympy.pi) if e.is_number else e / sympy.pi
     if q.is_Rational:
         return sympy.pi * (q - sympy.floor(q))
-    return sympy.simplify(e)
+    return e
 
 
 def _plus(e: sympy.Expr) -> str:
@@ -159,7 +171,7 @@ def loop_statics(mech: Mechanism, walk: Chain, pose: Pose) -> LoopStatics:
         return LoopStatics(walk, tuple(arms), (), "", (), (), (),
                            f"an all-P loop ({', '.join(pj)}): its angle equations are "
                            "dependent, a couple loads it in every configuration", True)
-    lengths = [a.length for a in arms]
+    lengths = declared_order(mech, [a.length for a in arms])
     factors = tuple(sign_family(lengths))
     relations = _relations(mech, walk, arms, joints, pose)
     positions = _slide_positions(mech, walk, joints, pose)
