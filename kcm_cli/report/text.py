@@ -16,6 +16,7 @@ from rich.table import Table
 from rich.text import Text
 
 from . import names as _names
+from .jsonout import branch_relation
 
 
 def console(file=None) -> Console:
@@ -74,9 +75,7 @@ def mechanism(mech):
         dirs = [vec(r) for r in j.directions] if j.directions else ["", ""]
         joints.add_row(T(j.name), T(j.type.value), T(j.plus), T(j.minus),
                        T(vec(j.points[0])), T(vec(j.points[1])), T(dirs[0]), T(dirs[1]))
-    head = [("name", mech.name)]
-    if mech.description:
-        head.append(("description", mech.description))
+    head = [("description", mech.description)] if mech.description else []
     head += [("file", mech.source),
              ("links", ", ".join(l.name + (" (base)" if l.name == mech.base else "")
                                  for l in mech.links))]
@@ -96,16 +95,20 @@ def graph(mech, g):
     loops.add_column("links")
     for i, l in enumerate(g.loops, 1):
         loops.add_row(T(i), T(" – ".join(l.joints)), T(" – ".join(l.links)))
-    counts = _kv([
-        ("k", f"{g.k}   mobile links"),
-        ("t", f"{g.t}   joints"),
-        ("p = 3k", f"{g.p}   pose parameters"),
-        ("c = 2t", f"{g.c}   constraint equations"),
-        ("d", f"{g.d}   design parameters"),
-        ("μ = p − c", f"{g.mobility}   theoretical global mobility"),
-        ("Grübler–Kutzbach", f"{g.gruebler}   3(n − 1) − 2t with n = {len(g.links)} links"),
-        ("loops", f"{len(g.loops)}   independent (t − k)"),
-    ])
+    counts = Table.grid(padding=(0, 2))
+    counts.add_column(style="bold", no_wrap=True)
+    counts.add_column(justify="right")
+    counts.add_column()
+    for name, value, what in (
+            ("k", g.k, "mobile links"),
+            ("t", g.t, "joints"),
+            ("p = 3k", g.p, "pose parameters"),
+            ("c = 2t", g.c, "constraint equations"),
+            ("d", g.d, "design parameters"),
+            ("μ = p − c", g.mobility, "theoretical global mobility"),
+            ("Grübler–Kutzbach", g.gruebler, f"3(n − 1) − 2t with n = {len(g.links)} links"),
+            ("loops", len(g.loops), "independent (t − k)")):
+        counts.add_row(T(name), T(value), T(what))
     links = ", ".join(l + (" (base)" if l == g.base else "") for l in g.links)
     parts = [_heading(f"Mechanism graph of {mech.name}"), _kv([("links", links)]), joints]
     parts += [_heading("Loop basis"), loops] if g.loops else [T("No loops (an open chain).")]
@@ -203,12 +206,6 @@ def jacobian(kcm, evaluation=None, simplify: bool = False):
     return Group(*parts)
 
 
-def _branch_text(red, b) -> str:
-    from .jsonout import branch_relation
-
-    return f"{branch_relation(red, b)}   ({b.sign.name} = (−1)^n = ±1)"
-
-
 def reduction_summary(red, simplify: bool = False):
     """In words: what was eliminated, and why the corank is kept."""
     kcm = red.kcm
@@ -228,9 +225,10 @@ def reduction_summary(red, simplify: bool = False):
         t = Table(box=box.SIMPLE_HEAD, show_edge=False)
         t.add_column("P joint")
         t.add_column("angle branch")
+        t.add_column("sign")
         t.add_column("from")
         for b in red.branches:
-            t.add_row(T(b.joint), T(_branch_text(red, b)),
+            t.add_row(T(b.joint), T(branch_relation(red, b)), T(f"{b.sign.name} = (−1)^n"),
                       T(f"row {b.row + 1} ({_row_label(kcm, b.row)})"))
         parts += [T(f"{len(red.branches)} P-joint angle(s): the joint's direction equation fixes "
                     "the relative angle up to π (two branches)."), t]
