@@ -152,8 +152,9 @@ def multi_condition(mech: Mechanism, kcm: KCM, support: Support) -> Condition:
                "; ".join("-".join(c.joints) for c in support.chains) +
                f" together: each chain straight along its line, the lines balancing "
                f"{', '.join(branch)}")
+    summary = "implicit: " + "; ".join(cs.descriptions)
     return Condition("support-" + "-".join(joints), 1, joints,
-                     tuple(c.joints for c in support.chains), (), (), "", None,
+                     tuple(c.joints for c in support.chains), (), (), summary, None,
                      System(cs.equations, cs.unknowns, cs.reason), cs.descriptions,
                      kcm.p - kcm.c + 1 - max(fiber, 0), reading,
                      _rest_note(mech, support.links))

@@ -114,7 +114,8 @@ class SingularSystem:
 
 def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequence[int]],
                    extra: Sequence[sympy.Expr] = (), tries: int = 40, seed: int = 0,
-                   deadline: Optional[float] = None, system: Optional[SingularSystem] = None):
+                   deadline: Optional[float] = None, system: Optional[SingularSystem] = None,
+                   accept: Optional[Callable] = None):
     """(u, δ, [λ_k]) with F = 0 and JFᵀλ_k = 0 on the given rows, or None.
 
     Each try first assembles the mechanism (F = 0 at a jittered design) and starts the
@@ -153,6 +154,10 @@ def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequen
             continue
         if err < RES_TOL:
             u, delta, lams = ss.split(x)
+            if np.any(dm.positive & (np.abs(delta) < 1e-3 * scale)):
+                continue  # a positive length driven to ~0: degenerate, not a design
+            if accept is not None and not accept(delta):
+                continue
             # Every joint of the support must carry load: otherwise it is another component.
             if all(_loaded(lam, rows, nk.kcm) for lam, rows in zip(lams, ss.rows)):
                 return u, delta, lams
@@ -244,7 +249,13 @@ def witness_for(cond: Condition, mech: Mechanism, kcm: KCM, nk: NumericKCM, seed
     else:
         stress = [rows_of(kcm, loop) for loop in cond.loops[:2]]
     extra = [factor] if factor is not None else []
-    found = solve_singular(nk, mech, stress, extra=extra, seed=seed, deadline=deadline, tries=tries)
+    accept = None
+    if factor is not None and len(cond.factors) > 1:
+        others = [f for f in cond.factors if f != factor]
+        # On the given factor only: a design where two factors meet proves less.
+        accept = lambda delta: nearest_factor(others, mech, delta)[1] > 1e-6
+    found = solve_singular(nk, mech, stress, extra=extra, seed=seed, deadline=deadline,
+                           tries=tries, accept=accept)
     if found is None:
         return Witness({}, {}, float("nan"), float("nan"), 0, None, False), None
     u, delta, lams = found
