@@ -383,3 +383,15 @@ def test_branch_relation_tilted_slide(capsys, tmp_path):
     doc = kcm_json(capsys, "jacobian", str(f), "--reduced")
     # A(θ)(1, 1) ∥ (1, 0): θ = -π/4 + nπ (cos = ε/√2, sin = -ε/√2).
     assert doc["branches"][0]["relation"] == "theta_slider = -pi/4 + n*pi"
+
+
+@pytest.mark.parametrize("args", [("equations", RPR), ("jacobian", RPR),
+                                  ("jacobian", RPR, "--reduced", "--format", "json")])
+def test_start_up_imports_no_numpy(args):
+    """`kcm equations` / `kcm jacobian` stay at Python + sympy start-up (numpy only for --at)."""
+    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "kcm_cli.cli", *args],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    heavy = [line.rsplit("|", 1)[-1].strip() for line in r.stderr.splitlines()
+             if line.startswith("import time:")]
+    assert not {"numpy", "scipy", "matplotlib"} & set(heavy)
