@@ -1,2 +1,377 @@
-"""(placeholder: filled by its owner)"""
-COMMANDS = ()
+"""`kcm check`, `kcm assemble`, `kcm draw`, `kcm cspace`, `kcm report`: numeric designs,
+CI checks and pictures (part 3).
+
+Thin: options → request → core (`check`, `assembly`, `draw`, `cspace`, `htmlreport`) →
+text or JSON → exit status (FORMAT.md: 0 success, 1 failed check, 2 bad input, 3 timeout).
+Every bad option is one line on stderr and status 2, never a traceback.
+"""
+from __future__ import annotations
+
+import re
+import sys
+from contextlib import contextmanager
+from typing import Dict, Optional, Sequence, Tuple
+
+import click
+
+from .common import Exit, emit_json, load_or_exit, mechanism_argument, timeout_option
+
+_ASSIGNMENT = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*(.*\S)\s*$")
+_SIZE = re.compile(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
+
+
+def _fail(message: str, code: int = 2):
+    click.echo(f"kcm: {message}", err=True)
+    raise Exit(code)
+
+
+def parse_assignments(texts: Sequence[str], option: str) -> Dict[str, float]:
+    """'d0=1.2,l1=2' (one or more options) → {name: float}; values may be constant
+    expressions of the file grammar (pi/2, sqrt(2)), parsed by the safe parser."""
+    from ..expressions import ExpressionError, parse_expression
+
+    out: Dict[str, float] = {}
+    for text in texts:
+        for item in text.split(","):
+            m = _ASSIGNMENT.match(item)
+            if not m:
+                raise click.BadParameter(f"{item.strip()!r} is not NAME=VALUE",
+                                         param_hint=option)
+            name, value = m.group(1), m.group(2)
+            if name in out:
+                raise click.BadParameter(f"{name} given twice", param_hint=option)
+            try:
+                number = float(parse_expression(value, {}))
+            except (ExpressionError, TypeError, ValueError) as err:
+                msg = getattr(err, "message", None) or str(err) or "not a real number"
+                raise click.BadParameter(f"{name}={value}: {msg}", param_hint=option)
+            out[name] = number
+    return out
+
+
+def _design(mech, overrides: Sequence[str]) -> Optional[Dict[str, float]]:
+    """--set values, checked against the file's parameters; every parameter needs a value."""
+    design = parse_assignments(overrides, "--set") if overrides else {}
+    names = [p.name for p in mech.parameters]
+    unknown = [n for n in design if n not in names]
+    if unknown:
+        raise click.BadParameter(
+            f"unknown design parameter(s) {', '.join(unknown)}; the file has "
+            + ", ".join(names), param_hint="--set")
+    missing = [p.name for p in mech.parameters if p.value is None and p.name not in design]
+    if missing:
+        raise click.BadParameter(
+            f"no value for design parameter(s) {', '.join(missing)}: give them in the file "
+            "or with --set NAME=VALUE", param_hint="--set")
+    for p in mech.parameters:
+        v = design.get(p.name, p.value)
+        if p.positive and v is not None and v <= 0:
+            raise click.BadParameter(f"{p.name} is declared positive, got {v:g}",
+                                     param_hint="--set")
+        if p.nonzero and v is not None and v == 0:
+            raise click.BadParameter(f"{p.name} is declared nonzero, got 0", param_hint="--set")
+    return design or None
+
+
+def _pose_values(mech, texts: Sequence[str], option: str) -> Optional[Dict[str, float]]:
+    from ..model import pose_names
+
+    values = parse_assignments(texts, option) if texts else {}
+    names = [n for l in mech.mobile_links for n in pose_names(l)]
+    unknown = [n for n in values if n not in names]
+    if unknown:
+        raise click.BadParameter(f"unknown pose parameter(s) {', '.join(unknown)}; the "
+                                 "mechanism has " + ", ".join(names), param_hint=option)
+    return values or None
+
+
+def _size(text: str) -> Tuple[int, int]:
+    m = _SIZE.match(text or "")
+    if not m:
+        raise click.BadParameter(f"{text!r} is not WIDTHxHEIGHT (e.g. 800x600)",
+                                 param_hint="--size")
+    w, h = int(m.group(1)), int(m.group(2))
+    if not (50 <= w <= 8000 and 50 <= h <= 8000):
+        raise click.BadParameter(f"{w}x{h}: each side must be 50 … 8000 pixels",
+                                 param_hint="--size")
+    return w, h
+
+
+def _output(path: str) -> str:
+    from ..draw import output_kind
+
+    try:
+        output_kind(path)
+    except ValueError as err:
+        raise click.BadParameter(str(err), param_hint="-o")
+    return path
+
+
+def _text_or_json(f):
+    return click.option("--format", "fmt", type=click.Choice(["text", "json"]),
+                        default="text", show_default=True, help="Output format.")(f)
+
+
+def _set_option(f):
+    return click.option("--set", "overrides", multiple=True, metavar="NAME=VALUE,...",
+                        help="Override design parameter values of the file.")(f)
+
+
+def _size_option(f):
+    return click.option("--size", default="800x600", show_default=True, metavar="WxH",
+                        help="Picture size in pixels.")(f)
+
+
+def _out_option(required=True, help="Output picture: .png or .svg."):
+    def deco(f):
+        return click.option("-o", "--output", "output", required=required,
+                            type=click.Path(dir_okay=False), help=help)(f)
+    return deco
+
+
+@contextmanager
+def _status(message: str):
+    """A rich status line on stderr while the analysis runs (only on a terminal)."""
+    if not sys.stderr.isatty():
+        yield lambda label: None
+        return
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    with console.status(message) as st:
+        yield lambda label: st.update(f"{message}: {label}")
+
+
+def _analyse(mech, timeout: float, witness: bool):
+    """The analysis of part 2, and whether it finished (PartialAnalysis → what was done)."""
+    from ..singular import PartialAnalysis, analyse
+
+    with _status("analysing") as progress:
+        try:
+            return analyse(mech, timeout=timeout, witness=witness, progress=progress), True
+        except PartialAnalysis as err:
+            click.echo(f"kcm: {err}", err=True)
+            return err.analysis, False
+
+
+def _write_guard(fn, *args, **kwargs):
+    """Run a core call that writes a file; bad requests and unwritable paths → status 2."""
+    from ..assembly import AssemblyError
+
+    try:
+        return fn(*args, **kwargs)
+    except (AssemblyError, ValueError, KeyError) as err:
+        _fail(str(err).strip("'\""))
+    except OSError as err:
+        _fail(f"cannot write {getattr(err, 'filename', '') or 'the output'}: "
+              f"{err.strerror or err}")
+
+
+# ----------------------------------------------------------------------------- check
+
+
+@click.command("check")
+@mechanism_argument
+@_set_option
+@click.option("--min-margin", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
+              metavar="M", help="Fail (status 1) when the nearest singular design is closer "
+                                "than M, in the parameters' own units.")
+@_text_or_json
+@timeout_option
+def check(file, overrides, min_margin, fmt, timeout):
+    """Is the design's C-space regular? The file's values (overridden by --set) are checked
+    against every Grashof-type condition; prints the nearest singular design and the margin
+    (design-space distance to it). Exit 0 regular with margin ≥ M, 1 singular or closer
+    than M, 2 bad input, 3 out of time."""
+    from ..check import check_design, result_json, result_text
+
+    mech = load_or_exit(file)
+    design = _design(mech, overrides)
+    analysis, finished = _analyse(mech, timeout, witness=False)
+    try:
+        result = check_design(mech, analysis, design)
+    except (ValueError, KeyError) as err:
+        _fail(str(err))
+    if fmt == "json":
+        emit_json(result_json(result, min_margin))
+    else:
+        click.echo(result_text(result, min_margin))
+    if not finished:
+        raise Exit(3)
+    raise Exit(0 if result.passes(min_margin) else 1)
+
+
+# -------------------------------------------------------------------------- assemble
+
+
+@click.command("assemble")
+@mechanism_argument
+@click.option("--input", "inputs", multiple=True, metavar="NAME=VALUE,...",
+              help="Pose parameters to hold (e.g. theta_link1=0.3); default: chosen "
+                   "automatically, one per degree of freedom.")
+@_set_option
+@click.option("--starts", type=click.IntRange(1, 100000), default=64, show_default=True,
+              help="Seeded random starts for Newton.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@_text_or_json
+def assemble(file, inputs, overrides, starts, seed, fmt):
+    """Solve F = 0 for the design's values with the inputs held: every assembly mode
+    found, each with the rank of JF there (full rank c: regular)."""
+    from ..assembly import AssemblyError, assemble as assemble_core, assembly_json, assembly_text
+    from ..kcm import compile_kcm
+    from ..numeric import NumericKCM
+
+    mech = load_or_exit(file)
+    design = _design(mech, overrides)
+    held = _pose_values(mech, inputs, "--input")
+    num = NumericKCM(compile_kcm(mech))
+    try:
+        result = assemble_core(num, design, inputs=held, starts=starts, seed=seed)
+    except AssemblyError as err:
+        _fail(str(err))
+    if fmt == "json":
+        emit_json(assembly_json(result))
+    else:
+        click.echo(assembly_text(result))
+
+
+# ------------------------------------------------------------------------------ draw
+
+
+@click.command("draw")
+@mechanism_argument
+@_out_option()
+@click.option("--witness", "witness", metavar="CONDITION_ID",
+              help="Draw that condition's witness (a singular configuration) with its "
+                   "self-stress; ids as printed by `kcm grashof`.")
+@click.option("--pose", "pose", multiple=True, metavar="NAME=VALUE,...",
+              help="Pose parameters: all of them, or inputs to assemble from.")
+@click.option("--mode", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Which assembly mode to draw (as numbered by `kcm assemble`).")
+@_set_option
+@_size_option
+@timeout_option
+def draw(file, output, witness, pose, mode, overrides, size, timeout):
+    """A drawing of the mechanism: links as bars or plates, R joints as circles, P joints
+    as slider blocks on their guides, the base hatched. PNG or SVG by the -o suffix."""
+    from .. import draw as core
+
+    path = _output(output)
+    wh = _size(size)
+    mech = load_or_exit(file)
+    if witness:
+        if pose or overrides:
+            raise click.UsageError("--witness draws the witness's own design and pose; "
+                                   "it does not take --pose or --set")
+        analysis, finished = _analyse(mech, timeout, witness=True)
+        ids = [c.id for c in analysis.conditions]
+        cond = next((c for c in analysis.conditions if c.id == witness), None)
+        if cond is None:
+            if not finished:
+                _fail(f"condition {witness} was not reached in the time budget", 3)
+            raise click.BadParameter(f"no condition {witness!r}; the conditions are "
+                                     + (", ".join(ids) or "none"), param_hint="--witness")
+        d = _write_guard(core.draw_witness, mech, cond, path, size=wh)
+        click.echo(f"wrote {path} ({wh[0]}x{wh[1]}): witness of {cond.id}, "
+                   f"σ_min/σ_max = {d.sigma_min:.1e}")
+        return
+    design = _design(mech, overrides)
+    held = _pose_values(mech, pose, "--pose")
+    d = _write_guard(core.draw_configuration, mech, path, design=design, pose=held,
+                     mode=mode - 1, size=wh)
+    click.echo(f"wrote {path} ({wh[0]}x{wh[1]})")
+
+
+# ---------------------------------------------------------------------------- cspace
+
+
+@click.command("cspace")
+@mechanism_argument
+@_out_option()
+@click.option("--axes", metavar="NAME,NAME",
+              help="The two pose parameters to plot (default: the first two angles that "
+                   "move).")
+@click.option("--sweep", metavar="PARAM=A:B:N",
+              help="Trace the C-space for N designs with PARAM from A to B and print the "
+                   "number of components of each.")
+@_set_option
+@_size_option
+@click.option("--step", type=click.FloatRange(1e-4, 0.5), default=0.05, show_default=True,
+              help="Continuation step (scaled units: radians, lengths / median length); "
+                   "components closer than about one step count as one.")
+@_text_or_json
+def cspace(file, output, axes, sweep, overrides, size, step, fmt):
+    """The C-space of a 1-dof mechanism, traced numerically and projected on two pose
+    parameters; singular (crossing) points are marked. With --sweep, how the curve
+    changes topology as a design parameter crosses a Grashof-type condition."""
+    from .. import cspace as core
+
+    path = _output(output)
+    wh = _size(size)
+    mech = load_or_exit(file)
+    design = _design(mech, overrides)
+    axes_t = None
+    if axes is not None:
+        axes_t = tuple(a.strip() for a in axes.split(","))
+        from ..model import pose_names
+
+        names = [n for l in mech.mobile_links for n in pose_names(l)]
+        try:
+            core.check_axes(names, axes_t)
+        except ValueError as err:
+            raise click.BadParameter(str(err), param_hint="--axes")
+    if sweep is not None:
+        try:
+            param, a, b, n = core.parse_sweep(sweep)
+        except ValueError as err:
+            raise click.BadParameter(str(err), param_hint="--sweep")
+        if param not in [p.name for p in mech.parameters]:
+            raise click.BadParameter(f"unknown design parameter {param!r}; the file has "
+                                     + ", ".join(p.name for p in mech.parameters),
+                                     param_hint="--sweep")
+        sw = _write_guard(core.sweep_cspace, mech, param, a, b, n, path, design=design,
+                          axes=axes_t, size=wh, step=step)
+        if fmt == "json":
+            emit_json(core.sweep_json(sw, path))
+        else:
+            click.echo(core.sweep_text(sw, path))
+        return
+    cs, used = _write_guard(core.plot_cspace, mech, path, design=design, axes=axes_t,
+                            size=wh, step=step)
+    if fmt == "json":
+        emit_json(core.cspace_json(cs, used, path))
+    else:
+        click.echo(core.cspace_text(cs, used, path))
+
+
+# ---------------------------------------------------------------------------- report
+
+
+@click.command("report")
+@mechanism_argument
+@_out_option(help="Output page (.html).")
+@_set_option
+@timeout_option
+def report(file, output, overrides, timeout):
+    """One self-contained HTML page with the whole analysis: summary, graph counts, KCM,
+    reduced Jacobian, conditions with witnesses, the design check and pictures."""
+    from ..htmlreport import build_report
+
+    if not output.lower().endswith((".html", ".htm")):
+        raise click.BadParameter(f"'{output}': the report is HTML, name it *.html",
+                                 param_hint="-o")
+    mech = load_or_exit(file)
+    design = _design(mech, overrides)
+    analysis, finished = _analyse(mech, timeout, witness=True)
+    page = _write_guard(build_report, mech, analysis, design=design, complete=finished)
+    try:
+        with open(output, "w", encoding="utf-8") as f:
+            f.write(page)
+    except OSError as err:
+        _fail(f"cannot write {output}: {err.strerror or err}")
+    click.echo(f"wrote {output} ({len(page) // 1024} KiB)")
+    if not finished:
+        raise Exit(3)
+
+
+COMMANDS = (check, assemble, draw, cspace, report)

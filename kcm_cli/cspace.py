@@ -1,0 +1,234 @@
+"""C-space pictures of a 1-dof mechanism: the traced curve C_δ projected on two pose
+parameters, its singular (crossing) points marked, and sweeps of one design parameter that
+show the curve changing topology as the design crosses a Grashof-type condition.
+
+The curves come from `assembly.trace_cspace`; matplotlib is imported lazily (Agg backend).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .assembly import CSpace, NotOneDof, angle_mask, trace_cspace
+from .draw import COLOURS, DEFAULT_SIZE, output_kind, pyplot_free_figure, save_figure
+from .kcm import KCM, compile_kcm
+from .model import Mechanism
+from .numeric import NumericKCM
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """One design parameter run over values: the number of C-space components of each."""
+
+    parameter: str
+    values: Tuple[float, ...]
+    components: Tuple[int, ...]
+    singular: Tuple[int, ...]  # how many singular points were found on each C-space
+    spaces: Tuple[CSpace, ...]
+
+
+def parse_sweep(text: str) -> Tuple[str, float, float, int]:
+    """'l1=1:3:5' → ('l1', 1.0, 3.0, 5); ValueError with a readable message otherwise."""
+    name, eq, rng = text.partition("=")
+    parts = rng.split(":")
+    if not eq or not name.strip() or len(parts) != 3:
+        raise ValueError(f"--sweep wants PARAM=A:B:N, got '{text}'")
+    try:
+        a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise ValueError(f"--sweep wants PARAM=A:B:N with numbers A, B and a count N, "
+                         f"got '{text}'") from None
+    if n < 1 or n > 100:
+        raise ValueError(f"--sweep: N must be between 1 and 100, got {n}")
+    return name.strip(), a, b, n
+
+
+def default_axes(cs: CSpace) -> Tuple[str, str]:
+    """The first and the last angle that vary along the C-space (input and output of a
+    four-bar), then the translations that vary most."""
+    pts = np.vstack([c.points for c in cs.curves]) if cs.curves else np.zeros((1, len(cs.names)))
+    span = pts.max(axis=0) - pts.min(axis=0)
+    names = list(cs.names)
+    moving = [i for i, n in enumerate(names) if n.startswith("theta_") and span[i] > 1e-6]
+    order = moving[:1] + moving[-1:] if len(moving) >= 2 else moving
+    order += sorted((i for i, n in enumerate(names)
+                     if not n.startswith("theta_") and span[i] > 1e-6), key=lambda i: -span[i])
+    order += [i for i in range(len(names)) if i not in order]
+    return names[order[0]], names[order[1]]
+
+
+def check_axes(names: Sequence[str], axes: Sequence[str]) -> None:
+    bad = [a for a in axes if a not in names]
+    if len(axes) != 2 or bad or axes[0] == axes[1]:
+        raise ValueError("--axes wants two different pose parameters out of "
+                         + ", ".join(names) + (f" (unknown: {', '.join(bad)})" if bad else ""))
+
+
+def _segments(x: np.ndarray, y: np.ndarray, ax_angle: Tuple[bool, bool], closed: bool):
+    """Split a polyline where a wrapped angle jumps by 2π, so no line crosses the plot."""
+    if closed:
+        x, y = np.append(x, x[0]), np.append(y, y[0])
+    xs = np.mod(x + math.pi, 2 * math.pi) - math.pi if ax_angle[0] else x
+    ys = np.mod(y + math.pi, 2 * math.pi) - math.pi if ax_angle[1] else y
+    cut = np.zeros(len(xs), dtype=bool)
+    if len(xs) > 1:
+        jump = np.zeros(len(xs) - 1, dtype=bool)
+        if ax_angle[0]:
+            jump |= np.abs(np.diff(xs)) > math.pi
+        if ax_angle[1]:
+            jump |= np.abs(np.diff(ys)) > math.pi
+        cut[1:] = jump
+    start = 0
+    for k in list(np.nonzero(cut)[0]) + [len(xs)]:
+        if k - start >= 2:
+            yield xs[start:k], ys[start:k]
+        start = k
+
+
+def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = None,
+                legend: bool = True, fontsize: int = 10):
+    names = list(cs.names)
+    i, j = names.index(axes[0]), names.index(axes[1])
+    is_angle = (axes[0].startswith("theta_"), axes[1].startswith("theta_"))
+    for k, comp in enumerate(cs.components):
+        col = COLOURS[k % len(COLOURS)]
+        label = f"component {k + 1}"
+        for ci in comp:
+            c = cs.curves[ci]
+            for xs, ys in _segments(c.points[:, i], c.points[:, j], is_angle, c.closed):
+                ax.plot(xs, ys, color=col, lw=1.8, label=label)
+                label = None
+    for s in cs.singular_points:
+        ax.plot([s[axes[0]]], [s[axes[1]]], marker="X", color="#d62728", markersize=11,
+                markeredgecolor="black", linestyle="none", zorder=5,
+                label="singular point" if s is cs.singular_points[0] else None)
+    for n, is_a, setter in ((axes[0], is_angle[0], ax.set_xlim), (axes[1], is_angle[1], ax.set_ylim)):
+        if is_a:
+            setter(-math.pi, math.pi)
+    if is_angle[0]:
+        ax.set_xticks([-math.pi, -math.pi / 2, 0, math.pi / 2, math.pi])
+        ax.set_xticklabels(["−π", "−π/2", "0", "π/2", "π"])
+    if is_angle[1]:
+        ax.set_yticks([-math.pi, -math.pi / 2, 0, math.pi / 2, math.pi])
+        ax.set_yticklabels(["−π", "−π/2", "0", "π/2", "π"])
+    ax.set_xlabel(axes[0], fontsize=fontsize)
+    ax.set_ylabel(axes[1], fontsize=fontsize)
+    ax.grid(True, alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=fontsize + 1)
+    if legend:
+        ax.legend(loc="upper right", fontsize=fontsize - 1, framealpha=0.8)
+
+
+def plot_cspace(mech: Mechanism, path: str, design: Optional[Dict] = None,
+                axes: Optional[Sequence[str]] = None, size: Tuple[int, int] = DEFAULT_SIZE,
+                kcm: Optional[KCM] = None, step: float = 0.05) -> Tuple[CSpace, Tuple[str, str]]:
+    """Trace C_δ and draw it into `path` (.png/.svg); returns the C-space and the axes."""
+    output_kind(path)
+    kcm = kcm or compile_kcm(mech)
+    num = NumericKCM(kcm)
+    if axes is not None:
+        check_axes(kcm.pose.names, axes)
+    cs = trace_cspace(num, design, step=step)
+    axes = tuple(axes) if axes is not None else default_axes(cs)
+    fig = pyplot_free_figure(size)
+    ax = fig.add_axes([0.1, 0.1, 0.86, 0.8])
+    sing = f", {len(cs.singular_points)} singular point(s)" if cs.singular_points else ""
+    design_txt = ", ".join(f"{k}={v:g}" for k, v in cs.design.items())
+    _plot_space(ax, cs, axes, title=f"{mech.name}: C-space, {cs.n_components} component(s)"
+                                    f"{sing}\n{design_txt}")
+    save_figure(fig, path, size)
+    return cs, axes
+
+
+def sweep_cspace(mech: Mechanism, parameter: str, a: float, b: float, n: int,
+                 path: Optional[str] = None, design: Optional[Dict] = None,
+                 axes: Optional[Sequence[str]] = None, size: Tuple[int, int] = DEFAULT_SIZE,
+                 kcm: Optional[KCM] = None, step: float = 0.05) -> Sweep:
+    """The C-space for n designs with `parameter` from a to b, and its component counts;
+    with `path`, a grid of small plots, one per design."""
+    kcm = kcm or compile_kcm(mech)
+    names = [p.name for p in mech.parameters]
+    if parameter not in names:
+        raise ValueError(f"--sweep: unknown design parameter '{parameter}'; expected one of "
+                         + ", ".join(names))
+    if path is not None:
+        output_kind(path)
+    num = NumericKCM(kcm)
+    if axes is not None:
+        check_axes(kcm.pose.names, axes)
+    values = tuple(float(v) for v in np.linspace(a, b, n)) if n > 1 else (float(a),)
+    spaces = []
+    for v in values:
+        d = dict(design or {})
+        d[parameter] = v
+        spaces.append(trace_cspace(num, d, step=step))
+    sw = Sweep(parameter, values, tuple(s.n_components for s in spaces),
+               tuple(len(s.singular_points) for s in spaces), tuple(spaces))
+    if path is not None:
+        first = next((s for s in spaces if s.curves), spaces[0])
+        ax_names = tuple(axes) if axes is not None else default_axes(first)
+        cols = min(n, 3 if n <= 9 else 4)
+        rows = int(math.ceil(n / cols))
+        fig = pyplot_free_figure(size)
+        fig.suptitle(f"{mech.name}: C-space as {parameter} goes from {a:g} to {b:g}",
+                     fontsize=12)
+        for k, (v, cs) in enumerate(zip(values, spaces)):
+            ax = fig.add_subplot(rows, cols, k + 1)
+            sing = f", {len(cs.singular_points)} sing." if cs.singular_points else ""
+            _plot_space(ax, cs, ax_names, legend=False, fontsize=8,
+                        title=f"{parameter} = {v:g}: {cs.n_components} comp.{sing}")
+        fig.subplots_adjust(left=0.08, right=0.98, bottom=0.08, top=0.88, wspace=0.35,
+                            hspace=0.6)
+        save_figure(fig, path, size)
+    return sw
+
+
+__all__ = ["Sweep", "parse_sweep", "plot_cspace", "sweep_cspace", "default_axes", "NotOneDof"]
+
+
+# ---------------------------------------------------------------------------------------
+# Output
+
+
+def cspace_json(cs: CSpace, axes: Sequence[str], path: str) -> dict:
+    return {"output": path, "axes": list(axes), "design": cs.design,
+            "components": cs.n_components,
+            "curves": [{"points": len(c.points), "closed": c.closed} for c in cs.curves],
+            "component_curves": [list(c) for c in cs.components],
+            "singular_points": list(cs.singular_points), "max_residual": cs.residual,
+            "step": cs.step}
+
+
+def cspace_text(cs: CSpace, axes: Sequence[str], path: str) -> str:
+    design = ", ".join(f"{k}={v:.6g}" for k, v in cs.design.items())
+    lines = [f"design {design}",
+             f"C-space: {cs.n_components} connected component(s), "
+             f"{sum(len(c.points) for c in cs.curves)} points, max |F| = {cs.residual:.1e}"]
+    for s in cs.singular_points:
+        lines.append(f"singular point at {axes[0]}={s[axes[0]]:.6g}, {axes[1]}={s[axes[1]]:.6g}")
+    lines.append(f"wrote {path} ({axes[0]} vs {axes[1]})")
+    return "\n".join(lines)
+
+
+def sweep_json(sw: Sweep, path: Optional[str]) -> dict:
+    return {"output": path, "parameter": sw.parameter, "values": list(sw.values),
+            "components": list(sw.components), "singular_points": list(sw.singular),
+            "max_residual": max((s.residual for s in sw.spaces), default=0.0)}
+
+
+def sweep_text(sw: Sweep, path: Optional[str]) -> str:
+    lines = []
+    for v, n, s in zip(sw.values, sw.components, sw.singular):
+        sing = f", {s} singular point(s)" if s else ""
+        lines.append(f"{sw.parameter} = {v:<10.6g} {n} component(s){sing}")
+    changes = [(sw.values[k], sw.values[k + 1]) for k in range(len(sw.values) - 1)
+               if sw.components[k] != sw.components[k + 1]]
+    for a, b in changes:
+        lines.append(f"topology changes between {sw.parameter} = {a:g} and {b:g}")
+    if path:
+        lines.append(f"wrote {path}")
+    return "\n".join(lines)
