@@ -233,12 +233,13 @@ def check_system(cond: Condition, mech: Mechanism, kcm: KCM, u, delta, lams) -> 
 
 
 def relative_residual(exprs, mech, delta) -> float:
-    """|g(δ)| / |∇g(δ)| for the all-of equations: how far δ is from their common zero."""
-    syms = mech.design_symbols
-    g = lambdify_design(exprs, mech)(delta)
-    grads = lambdify_design([sympy.diff(e, s) for e in exprs for s in syms], mech)(delta)
-    grads = grads.reshape(len(exprs), len(syms))
-    return float(np.max(np.abs(g) / np.maximum(np.linalg.norm(grads, axis=1), 1e-300)))
+    """How far δ is from the common zero of the all-of equations: the largest over the
+    equations of |g|/|∇g|, a product counting by its nearest factor."""
+    worst = 0.0
+    for e in exprs:
+        parts = list(e.args) if isinstance(e, sympy.Mul) else [e]
+        worst = max(worst, nearest_factor(parts, mech, delta)[1])
+    return worst
 
 
 def witness_for(cond: Condition, mech: Mechanism, kcm: KCM, nk: NumericKCM, seed: int = 0,
