@@ -247,7 +247,9 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
                              " and ".join(c.compact for c in conds)
                              + "".join(f" and {sympy.sstr(e)} = 0" for e in compat),
                              all_of, None, tuple(pose),
-                             kcm.p - kcm.c + len(all_of) - fiber, reading, tuple(notes)))
+                             # A loaded pair's difference loop follows from the pair.
+                             kcm.p - kcm.c + min(len(conds), 2) + len(compat) - fiber,
+                             reading, tuple(notes)))
     return out
 
 

@@ -290,7 +290,9 @@ def attach_witnesses(mech: Mechanism, kcm: KCM, conditions: Sequence[Condition],
                 notes.append(f"the witness design misses the all-of conditions (distance {dist:.1e})")
             # Independent simultaneous conditions: the rank of their gradients there.
             rank = _design_rank(cond.all_of, mech, np.array(list(w.design.values())))
-            codim = cond.codimension - len(cond.all_of) + rank
+            if rank != cond.codimension - (kcm.p - kcm.c):
+                notes.append(f"at the witness the all-of conditions have rank {rank}, not "
+                             f"{cond.codimension - (kcm.p - kcm.c)} as counted")
         if w.found and cond.system is not None:
             r = check_system(cond, mech, kcm, *found)
             if r > 1e-6:
