@@ -49,8 +49,11 @@ def parse_sweep(text: str) -> Tuple[str, float, float, int]:
 def default_axes(cs: CSpace) -> Tuple[str, str]:
     """The first and the last angle that vary along the C-space (input and output of a
     four-bar), then the translations that vary most."""
-    pts = np.vstack([c.points for c in cs.curves]) if cs.curves else np.zeros((1, len(cs.names)))
-    span = pts.max(axis=0) - pts.min(axis=0)
+    # How much each parameter moves along a curve (not across curves: the slider's θ is 0
+    # on some curves and π on others, but never moves).
+    span = np.zeros(len(cs.names))
+    for c in cs.curves:
+        span = np.maximum(span, c.points.max(axis=0) - c.points.min(axis=0))
     names = list(cs.names)
     moving = [i for i, n in enumerate(names) if n.startswith("theta_") and span[i] > 1e-6]
     order = moving[:1] + moving[-1:] if len(moving) >= 2 else moving

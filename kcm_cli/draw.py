@@ -171,19 +171,20 @@ def reactions(num: NumericKCM, u, delta, lam: np.ndarray, geometry: Geometry
             link, _, ref, _, _ = slider_roles(mech, jp)
         else:
             link, ref = j.plus, jp.p_plus
-        sign = 1.0
-        if link == mech.base:  # the base has no columns: read the other link, flip
-            link, sign = j.other(link), -1.0
+        if link == mech.base:  # the base has no columns: read the force on the other link
+            link = j.other(link)
+            ref = jp.p_minus if link == j.minus else jp.p_plus
         if link == mech.base:
             continue
         i = 3 * pose.links.index(link)
-        th, fx, fy = (lj @ J[[r0, r1], i:i + 3]) * sign
+        th, fx, fy = lj @ J[[r0, r1], i:i + 3]
         F = np.array([fx, fy])
         origin = u[i + 1:i + 3]
         # Line of action: points Q with ((Q − origin) × F)_z = th; take the one nearest ref.
         n2 = F @ F
         if n2 > 1e-24:
-            m_ref = np.cross(ref - origin, F)
+            d = ref - origin
+            m_ref = d[0] * F[1] - d[1] * F[0]
             shift = (th - m_ref) / n2
             Q = ref + shift * np.array([-F[1], F[0]])
             out.append(Reaction(j.name, link, Q, F, 0.0))
