@@ -106,6 +106,8 @@ class KCM:
 
     def jacobian(self) -> sympy.ImmutableMatrix:
         """JF (Eq. 8): the c × p matrix of partial derivatives."""
+        if not self.c or not self.p:  # no joints, or no mobile links: sympy refuses these
+            return sympy.ImmutableMatrix(sympy.zeros(self.c, self.p))
         return sympy.ImmutableMatrix(self.equations.jacobian(self.pose.symbols))
 
     def joint_rows(self, name: str) -> Tuple[int, int]:
@@ -168,8 +170,8 @@ class Reduction:
     branches: Tuple[Branch, ...]
 
     def jacobian(self) -> sympy.ImmutableMatrix:
-        if not self.variables:
-            return sympy.ImmutableMatrix(sympy.zeros(len(self.equations), 0))
+        if not self.variables or not len(self.equations):  # sympy refuses empty jacobians
+            return sympy.ImmutableMatrix(sympy.zeros(len(self.equations), len(self.variables)))
         return sympy.ImmutableMatrix(self.equations.jacobian(self.variables))
 
     @property
@@ -292,8 +294,10 @@ def reduce_kcm(kcm: KCM) -> Reduction:
                                -offset, eps, row, cos_v, sin_v))
         units |= {eps, -eps}
     pivot_all()
-    # Rows that became identically zero carry no constraint (a second P joint in parallel).
-    order = sorted(i for i in eqs if eqs[i] != 0)
+    # Rows that became identically zero (a constraint repeated by another joint, such as a
+    # second P joint in parallel) stay, as zero rows: each is a dependent row of JF on the
+    # C-space, so dropping it would lose one from the corank.
+    order = sorted(eqs)
     return Reduction(kcm, sympy.ImmutableMatrix([eqs[i] for i in order]), tuple(order),
                      tuple(v for v in pose.symbols if v in remaining), tuple(pivots),
                      tuple(branches))
