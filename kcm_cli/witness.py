@@ -21,6 +21,7 @@ from .conditions import Condition, Witness
 from .kcm import KCM
 from .model import Mechanism
 from .numeric import NumericKCM
+from .printing import ordered_sstr
 
 SIGMA_TOL = 1e-9  # relative smallest singular value that counts as singular
 RES_TOL = 1e-10
@@ -263,7 +264,7 @@ def witness_for(cond: Condition, mech: Mechanism, kcm: KCM, nk: NumericKCM, seed
     label = None
     if cond.factors:
         i, _ = nearest_factor(cond.factors, mech, delta)
-        label = sympy.sstr(cond.factors[i])
+        label = ordered_sstr(cond.factors[i], [p.name for p in mech.parameters])
     return make_witness(nk, mech, u, delta, label), (u, delta, lams)
 
 

@@ -338,9 +338,9 @@ def test_conditions_json_shape():
                  pose_names=("theta_link1", "x_link1", "y_link1"))
     assert doc["mechanism"] == "RRRP linkage" and doc["parameters"] == ["d0", "l1", "l2", "d3"]
     c1, c2, c3 = doc["conditions"]
-    assert c1["factors"] == ["d0 - d3 + l1 + l2", "d0 - d3 - l1 + l2"]
+    assert c1["factors"] == ["d0 + l1 + l2 - d3", "d0 - l1 + l2 - d3"]
     assert "all_of" not in c1 and c1["system"] is None
-    assert c1["dropped"] == [{"factor": "d0 + d3 + l1 + l2", "reason": "positive"}]
+    assert c1["dropped"] == [{"factor": "d0 + l1 + l2 + d3", "reason": "positive"}]
     assert list(c1["witness"]["design"]) == ["d0", "l1", "l2", "d3"]  # parameter order
     assert list(c1["witness"]["pose"]) == ["theta_link1", "x_link1", "y_link1"]
     assert c1["witness"]["corank"] == 1 and c1["witness"]["sigma_min"] == 2e-17

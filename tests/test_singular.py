@@ -143,7 +143,7 @@ def test_every_factor_has_a_witness(name):
         w, found = witness_for(c, mech, kcm, nk, seed=k, factor=f)
         assert w.found, f
         assert w.residual < 1e-9 and w.sigma_min < 1e-9 and w.corank == 1
-        assert w.factor == sympy.sstr(f)
+        assert sympy.sympify(w.factor, locals={s.name: s for s in mech.design_symbols}) == f
         design = {mech.parameter(n).symbol: v for n, v in w.design.items()}
         assert abs(float(f.subs(design))) < 1e-9
         for p in mech.parameters:

@@ -201,7 +201,8 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
         "id": c.id,
         "corank": c.corank,
         "support": list(c.support),
-        "factors": [] if c.all_of is not None else [expr(f) for f in c.factors],
+        "factors": [] if c.all_of is not None else [_names.ordered_sstr(f, parameters)
+                                                    for f in c.factors],
         "compact": c.compact,
         "system": None if c.system is None else {
             "equations": [expr(e) for e in c.system.equations],
@@ -213,7 +214,8 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
     if c.all_of is not None:
         out["all_of"] = [expr(e) for e in c.all_of]
     out.update({
-        "dropped": [{"factor": expr(f), "reason": r} for f, r in c.dropped],
+        "dropped": [{"factor": _names.ordered_sstr(f, parameters), "reason": r}
+                    for f, r in c.dropped],
         "codimension": c.codimension,
         "reading": c.reading,
         "loops": [list(l) for l in c.loops],

@@ -10,6 +10,8 @@ from typing import Dict, Iterable, List, Sequence
 
 import sympy
 
+from ..printing import ordered_sstr  # noqa: F401  (re-exported for the reporters)
+
 ROW_KINDS = {"R": ("x", "y"), "P": ("dir", "line")}
 
 
@@ -154,3 +156,10 @@ def shown(e, simplify: bool = False):
     if not simplify or not isinstance(e, sympy.Basic) or not e.has(sympy.sin, sympy.cos):
         return e
     return _trigsimp(e)
+
+
+def shorten(text: str, limit: int = 400) -> str:
+    """Very long expressions cut for reading on a terminal (JSON keeps them whole)."""
+    if len(text) <= limit:
+        return text
+    return text[: limit // 2] + f" … [{len(text)} characters; whole in --format json]"

@@ -269,7 +269,7 @@ def _lines(items: Sequence[str]) -> Text:
     return Text("\n".join(items))
 
 
-def witness(w) -> Text:
+def witness(w, parameters: Sequence[str] = ()) -> Text:
     if w is None:
         return T("(not computed)")
     if not w.found:
@@ -277,7 +277,9 @@ def witness(w) -> Text:
     t = Text()
     if w.factor:
         t.append(f"on factor {w.factor}\n")
-    design = sorted(w.design.items(), key=lambda kv: _names.natural_key(kv[0]))
+    rank = {n: i for i, n in enumerate(parameters)}
+    design = sorted(w.design.items(), key=lambda kv: (rank.get(kv[0], len(rank)),
+                                                      _names.natural_key(kv[0])))
     pose = sorted(w.pose.items(), key=lambda kv: _names.natural_key(kv[0]))
     t.append("design: " + ", ".join(f"{k}={_num(v)}" for k, v in design) + "\n")
     t.append("pose:   " + ", ".join(f"{k}={_num(v)}" for k, v in pose) + "\n")
@@ -285,26 +287,29 @@ def witness(w) -> Text:
     return t
 
 
-def condition(c):
+def condition(c, parameters: Sequence[str] = ()):
+    def show(e):
+        return _names.shorten(_names.ordered_sstr(e, parameters))
+
     rows = [("compact", T(c.compact, "bold"))]
     if c.all_of is not None:
-        rows.append(("all of", _lines([f"{expr(e)} = 0" for e in c.all_of])))
+        rows.append(("all of", _lines([f"{show(e)} = 0" for e in c.all_of])))
     elif c.factors:
-        rows.append(("any one of", _lines([f"{expr(f)} = 0" for f in c.factors])))
+        rows.append(("any one of", _lines([f"{show(f)} = 0" for f in c.factors])))
     if c.system is not None:
         rows.append(("system", _lines(
-            [f"{expr(e)} = 0" for e in c.system.equations]
+            [f"{show(e)} = 0" for e in c.system.equations]
             + ["for some " + ", ".join(getattr(u, "name", str(u)) for u in c.system.unknowns)]
             + ([f"({c.system.reason})"] if c.system.reason else []))))
     if c.dropped:
-        rows.append(("dropped", _lines([f"{expr(f)}: {r}" for f, r in c.dropped])))
+        rows.append(("dropped", _lines([f"{show(f)}: {r}" for f, r in c.dropped])))
     rows += [("support", ", ".join(c.support) or "-"),
              ("loops", _lines([" – ".join(l) for l in c.loops]) if c.loops else T("-")),
              ("pose conditions", _lines(list(c.pose_conditions)) if c.pose_conditions
               else T("-")),
              ("reading", c.reading or "-"),
              ("codimension", str(c.codimension)),
-             ("witness", witness(c.witness))]
+             ("witness", witness(c.witness, parameters))]
     if c.notes:
         rows.append(("notes", _lines(list(c.notes))))
     return Panel(_kv(rows), title=T(f"{c.id}   corank {c.corank}", "bold"), title_align="left",
@@ -316,7 +321,7 @@ def conditions(analysis, pose_names=None):
     parts = [_heading(f"Singular set and Grashof-type conditions of {analysis.mechanism}: "
                       f"{n} condition{'s' if n != 1 else ''} on "
                       + (", ".join(analysis.parameters) or "(no parameters)"))]
-    parts += [condition(c) for c in analysis.conditions]
+    parts += [condition(c, analysis.parameters) for c in analysis.conditions]
     if not analysis.conditions:
         parts.append(T("No condition: the C-space is regular for every design."))
     if analysis.notes:

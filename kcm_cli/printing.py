@@ -1,0 +1,28 @@
+"""How expressions are written for people and programs, shared by the core and the reporters."""
+from __future__ import annotations
+
+from typing import Sequence
+
+import sympy
+
+
+def ordered_sstr(e, order: Sequence[str] = ()) -> str:
+    """A sum printed with its terms in the declared order of the parameters
+    (`d0 + l1 + l2 - d3` rather than sympy's `d0 - d3 + l1 + l2`); still sympify-readable."""
+    if not isinstance(e, sympy.Add) or not order:
+        return sympy.sstr(e) if isinstance(e, sympy.Basic) else str(e)
+    rank = {n: i for i, n in enumerate(order)}
+
+    def key(t):
+        ids = sorted(rank.get(s.name, len(rank)) for s in t.free_symbols)
+        return (ids or [len(rank) + 1], sympy.sstr(t))
+
+    out = ""
+    for k, t in enumerate(sorted(e.args, key=key)):
+        neg = t.could_extract_minus_sign()
+        s = sympy.sstr(-t if neg else t)
+        if isinstance(-t if neg else t, sympy.Add):
+            s = f"({s})"
+        out += ("-" if neg else "") + s if k == 0 else (" - " if neg else " + ") + s
+    return out
+
