@@ -119,6 +119,8 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support, ls: LoopStatics)
                          (), mu - max(fiber, 0), ls.reading, tuple(notes))
     kept, dropped = screen(ls.factors)
     all_of = None
+    if any(e.is_number for _, e in ls.parallel):
+        return None  # two non-parallel slides on one link: no force line fits both
     if ls.parallel:
         # A link with two loaded slides: they must be parallel as well (codimension 2).
         extra = [sympy.expand(e) for _, e in ls.parallel]
@@ -233,11 +235,13 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
             for p in c.pose_conditions:
                 if p not in pose:
                     pose.append(p)
-        shared_links = set(loops[idx[0]][0].links)
-        for i in idx[1:]:
-            shared_links &= set(loops[i][0].links)
-        notes = [f"the ± signs of the links shared by the loops ({', '.join(sorted(shared_links - {mech.base}))}) "
-                 "are the same in each loop's condition"] if shared_links - {mech.base} else []
+        arms = [{a.link: a.joints for a in loops[i][1].arms} for i in idx]
+        common = sorted({l for x, y in combinations(arms, 2) for l in x
+                         if l != mech.base and l in y and set(x[l]) == set(y[l])},
+                        key=lambda l: [m.name for m in mech.links].index(l))
+        notes = [f"only for compatible signs: each link shared by two of the loops "
+                 f"({', '.join(common)}) lies the same way along the common line in both"] \
+            if common else []
         notes += list(_rest_note(mech, links))
         reading = ("the loops " + "; ".join("-".join(c.loops[0]) for c in conds) +
                    " are loaded at once: a two-dimensional space of self-stresses")
@@ -254,6 +258,22 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
 
 
 # ---------------------------------------------------------------------------------------
+
+
+def _without_repeats(conditions: List[Condition], notes: List[str]) -> List[Condition]:
+    """A component whose design condition repeats an earlier one (smaller support) adds
+    nothing to the union of corank-1 conditions."""
+    seen: Dict[frozenset, str] = {}
+    out = []
+    for c in conditions:
+        key = frozenset(frozenset({sympy.expand(f), sympy.expand(-f)}) for f in c.factors)
+        if c.factors and key in seen:
+            notes.append(f"{c.id} has the same condition as {seen[key]}: listed once")
+            continue
+        if c.factors:
+            seen[key] = c.id
+        out.append(c)
+    return out
 
 
 def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
@@ -282,10 +302,15 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
             if walk is not None:
                 ls = loop_statics(mech, walk, kcm.pose)
                 cond = loop_condition(mech, kcm, s, ls)
+                if cond is None:
+                    notes.append(f"loop {'-'.join(walk.joints)} carries no self-stress: "
+                                 "a link's two slides are not parallel")
+                    continue
                 loops.append((s, ls, cond))
             else:
                 cond = multi_condition(mech, kcm, s)
             conditions.append(cond)
+        conditions = _without_repeats(conditions, notes)
         conditions.extend(corank2_conditions(mech, kcm, loops, budget))
         if witness:
             from .witness import attach_witnesses
