@@ -174,7 +174,7 @@ def sweep_cspace(mech: Mechanism, parameter: str, a: float, b: float, n: int,
     if path is not None:
         first = next((s for s in spaces if s.curves), spaces[0])
         ax_names = tuple(axes) if axes is not None else default_axes(first)
-        cols = min(n, 3 if n <= 9 else 4)
+        cols = min(n, 4, int(math.ceil(math.sqrt(n))))
         rows = int(math.ceil(n / cols))
         fig = pyplot_free_figure(size)
         fig.suptitle(f"{mech.name}: C-space as {parameter} goes from {a:g} to {b:g}",

@@ -272,7 +272,18 @@ def figure_of(kcm: KCM, u, delta, size=DEFAULT_SIZE, title=None, stress=None, nu
 
     fig = pyplot_free_figure(size)
     top = 0.88 if title else 0.97
-    bottom = 0.08 if caption else 0.03
+    if caption:
+        import textwrap
+
+        # About 6.5 px per character at 9 pt: wrap to the picture's width, at most 3 lines.
+        width = max(30, int(size[0] / 6.5))
+        lines = textwrap.wrap(caption, width)
+        if len(lines) > 3:
+            lines = lines[:3]
+            lines[-1] = lines[-1][:max(0, width - 1)] + "…"
+        caption = "\n".join(lines)
+    n_cap = caption.count("\n") + 1 if caption else 0
+    bottom = (0.02 + 0.035 * n_cap * 600 / size[1]) if caption else 0.03
     ax = fig.add_axes([0.03, bottom, 0.94, top - bottom])
     ax.axis("off")
     colour = {}
@@ -318,9 +329,15 @@ def figure_of(kcm: KCM, u, delta, size=DEFAULT_SIZE, title=None, stress=None, nu
             continue
         off = np.array([0.0, 0.045 * extent])
         if len(pts) == 2:
+            # Alternate sides and positions along the bar, so that labels of bars lying on
+            # each other do not collide.
+            k = mech.mobile_links.index(l)
             d = pts[1] - pts[0]
+            if d[0] < -1e-9 * extent or (abs(d[0]) <= 1e-9 * extent and d[1] < 0):
+                d = -d
             n = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-300)
-            off = 0.05 * extent * n
+            centre = (pts[0] + pts[1]) / 2 + 0.18 * ((k % 3) - 1) * d
+            off = (0.05 if k % 2 == 0 else -0.05) * extent * n
         ax.text(*(centre + off), l, color=c, fontsize=10, ha="center", va="center",
                 zorder=9, fontweight="bold")
 
@@ -386,7 +403,8 @@ def figure_of(kcm: KCM, u, delta, size=DEFAULT_SIZE, title=None, stress=None, nu
     if title:
         fig.text(0.5, 0.955, title, ha="center", va="center", fontsize=12)
     if caption:
-        fig.text(0.5, 0.035, caption, ha="center", va="center", fontsize=9, color="dimgray")
+        fig.text(0.5, 0.01 + 0.5 * (bottom - 0.01), caption, ha="center", va="center",
+                 fontsize=9, color="dimgray", linespacing=1.3)
     return fig
 
 

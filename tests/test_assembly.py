@@ -133,7 +133,7 @@ def test_traced_points_satisfy_F(fourbar):
 
 
 def test_singular_point_refinement_from_a_nearby_guess(rrrp):
-    delta = rrrp.design_vector()  # on d0 − l1 + l2 − d3 = 0
+    delta = rrrp.design_vector({"d0": 1, "l1": 2, "l2": 1.5, "d3": 0.5})  # d0 − l1 + l2 − d3 = 0
     guess = np.array([-math.pi / 2 + 0.05, 0, 1, math.pi / 2 - 0.03, 0, -1, 0, 0, 0.5])
     u = singular_point(rrrp, guess, delta)
     assert u is not None

@@ -72,6 +72,19 @@ def test_rrrp_on_its_condition_exits_1_and_names_it(capsys):
     assert sympy.expand(g - (d0 + l1 - l2 - d3)) == 0 or sympy.expand(g + (d0 + l1 - l2 - d3)) == 0
 
 
+def test_file_values_exit_0_with_margin_printed(capsys):
+    code, out, err = kcm(capsys, "check", RRRP)
+    assert code == 0, err
+    assert "regular: margin" in out
+    code, out, _ = kcm(capsys, "check", RRRP, "--format", "json")
+    obj = json.loads(out)
+    design = obj["design"]
+    d0, l1, l2, d3 = (design[k] for k in ("d0", "l1", "l2", "d3"))
+    smallest = min(abs(d0 + a * l1 + b * l2 + c * d3) for a, b, c in
+                   itertools.product((1, -1), repeat=3)) / 2
+    assert obj["regular"] is True and obj["margin"] == pytest.approx(smallest, abs=1e-9)
+
+
 def test_regular_design_exits_0_with_margin(capsys):
     # d0 ± l1 ± l2 ± d3 at (1, 2, 1.5, 0.3): the smallest |g| is 0.2 (1 − 2 + 1.5 − 0.3),
     # |∇g| = 2, so the margin is 0.1 (linear factor: first order is exact).
