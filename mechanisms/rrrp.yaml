@@ -1,12 +1,14 @@
 # The RRRP linkage of the paper (Sec. 4), with the frames of its Fig. 2.
-# Source: /work/shared/FORMAT.md (the example there, verbatim); its KCM is Eq. (11).
+# Source: the example of kcm's file format (FORMAT.md); its KCM is Eq. (11). The value of
+# d3 is 0.25, not the example's 0.5: with d0 = 1, l1 = 2, l2 = 1.5, d3 = 0.5 the design lies
+# on d0 - l1 + l2 - d3 = 0 (Eq. 14), and the catalogue's design should be a regular one.
 name: RRRP linkage
 description: Closed 4-bar with three revolute joints and one prismatic joint.
 parameters:                       # the design parameters δ, in this order
   d0: {positive: true, value: 1.0}
   l1: {positive: true, value: 2.0}
   l2: {positive: true, value: 1.5}
-  d3: {positive: true, value: 0.5}
+  d3: {positive: true, value: 0.25}
 links: [ground, link1, link2, link3]
 base: ground                      # the link that carries the reference frame R
 joints:

@@ -69,7 +69,7 @@ def test_rrrp_is_the_format_example():
     assert m.name == "RRRP linkage"
     assert m.description == "Closed 4-bar with three revolute joints and one prismatic joint."
     assert [(p.name, p.value, p.positive) for p in m.parameters] == [
-        ("d0", 1.0, True), ("l1", 2.0, True), ("l2", 1.5, True), ("d3", 0.5, True)]
+        ("d0", 1.0, True), ("l1", 2.0, True), ("l2", 1.5, True), ("d3", 0.25, True)]
     assert all(p.symbol.is_positive for p in m.parameters)
     assert [link.name for link in m.links] == ["ground", "link1", "link2", "link3"]
     assert m.base == "ground" and m.mobile_links == ("link1", "link2", "link3")
