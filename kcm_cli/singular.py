@@ -60,6 +60,19 @@ def screen(factors: Sequence[sympy.Expr]) -> Tuple[List[sympy.Expr], List[Tuple[
     (`positive: true` makes l1 = 0 and d0 + l1 + l2 + d3 = 0 impossible)."""
     kept, dropped = [], []
     for f in factors:
+        if isinstance(f, sympy.Add) and len(f.args) > 2:
+            # A sum is ruled out when all its terms have one known sign; asking each term
+            # is far cheaper than the assumption system on the whole sum (2^(n-1) factors).
+            signs = {_sign(t) for t in f.args}
+            if signs == {1}:
+                dropped.append((f, "positive by the declared assumptions"))
+                continue
+            if signs == {-1}:
+                dropped.append((f, "negative by the declared assumptions"))
+                continue
+            if 1 in signs and -1 in signs:
+                kept.append(f)
+                continue
         if f.is_number and f != 0:
             dropped.append((f, "a non-zero constant"))
         elif f.is_positive:
@@ -71,6 +84,16 @@ def screen(factors: Sequence[sympy.Expr]) -> Tuple[List[sympy.Expr], List[Tuple[
         else:
             kept.append(f)
     return kept, dropped
+
+
+def _sign(term: sympy.Expr) -> int:
+    """+1 / −1 when the assumptions fix the sign of a term, else 0."""
+    coeff, rest = term.as_coeff_Mul()
+    if rest.is_positive or rest == 1:
+        return 1 if coeff > 0 else -1
+    if rest.is_negative:
+        return -1 if coeff > 0 else 1
+    return 0
 
 
 def design_factors(expr: sympy.Expr) -> Tuple[List[sympy.Expr], List[Tuple[sympy.Expr, str]]]:
@@ -262,16 +285,16 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
 
 def _without_repeats(conditions: List[Condition], notes: List[str]) -> List[Condition]:
     """A component whose design condition repeats an earlier one (smaller support) adds
-    nothing to the union of corank-1 conditions."""
-    seen: Dict[frozenset, str] = {}
+    nothing to the union of corank-1 conditions. Same arms in the same order give the same
+    compact form, so that is the key."""
+    seen: Dict[str, str] = {}
     out = []
     for c in conditions:
-        key = frozenset(frozenset({sympy.expand(f), sympy.expand(-f)}) for f in c.factors)
-        if c.factors and key in seen:
-            notes.append(f"{c.id} has the same condition as {seen[key]}: listed once")
+        if c.factors and c.compact in seen:
+            notes.append(f"{c.id} has the same condition as {seen[c.compact]}: listed once")
             continue
         if c.factors:
-            seen[key] = c.id
+            seen[c.compact] = c.id
         out.append(c)
     return out
 

@@ -99,13 +99,12 @@ def declared_order(mech: Mechanism, lengths: Sequence[sympy.Expr]) -> List[sympy
 
 def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
     """ρ_0 ± ρ_1 ± … : 2^(m−1) factors, first sign fixed, in binary sign order."""
-    nz = [l for l in lengths if l != 0]
+    nz = [sympy.expand(l) for l in lengths if l != 0]
     if not nz:
         return [sympy.Integer(0)]
-    out = []
-    for signs in product((1, -1), repeat=len(nz) - 1):
-        out.append(sympy.expand(nz[0] + sum(s * l for s, l in zip(signs, nz[1:]))))
-    return out
+    pairs = [(l, sympy.expand(-l)) for l in nz[1:]]  # each ± once, no expand per factor
+    return [sympy.Add(nz[0], *[p if s > 0 else m for s, (p, m) in zip(signs, pairs)])
+            for signs in product((1, -1), repeat=len(pairs))]
 
 
 def compact(lengths: Sequence[sympy.Expr], rhs: str = "0") -> str:
