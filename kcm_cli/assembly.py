@@ -626,7 +626,9 @@ def assembly_text(a: Assembly) -> str:
         kind = "regular" if m.rank == a.rows else f"SINGULAR (corank {a.rows - m.rank})"
         lines.append(f"mode {k}: rank {m.rank} {kind}, sigma_min/sigma_max "
                      f"{m.sigma_min:.3g}, residual {m.residual:.1e}")
-        pose = [f"{n}={v:.6g}" for n, v in m.pose.items() if n not in a.inputs]
+        # Round-off (1e-17 where the value is 0) is printed as 0; JSON keeps the numbers.
+        pose = [f"{n}={0.0 if abs(v) < 1e-12 else v:.6g}" for n, v in m.pose.items()
+                if n not in a.inputs]
         for i in range(0, len(pose), 3):
             lines.append("    " + "  ".join(pose[i:i + 3]))
     for note in a.notes:

@@ -212,7 +212,8 @@ def cspace_text(cs: CSpace, axes: Sequence[str], path: str) -> str:
              f"C-space: {cs.n_components} connected component(s), "
              f"{sum(len(c.points) for c in cs.curves)} points, max |F| = {cs.residual:.1e}"]
     for s in cs.singular_points:
-        lines.append(f"singular point at {axes[0]}={s[axes[0]]:.6g}, {axes[1]}={s[axes[1]]:.6g}")
+        x, y = (0.0 if abs(s[a]) < 1e-12 else s[a] for a in axes)
+        lines.append(f"singular point at {axes[0]}={x:.6g}, {axes[1]}={y:.6g}")
     lines.append(f"wrote {path} ({axes[0]} vs {axes[1]})")
     return "\n".join(lines)
 
