@@ -170,7 +170,7 @@ def _write_guard(fn, *args, **kwargs):
 # ----------------------------------------------------------------------------- check
 
 
-@click.command("check")
+@click.command("check", short_help="Check a design: regular? margin to the nearest singular design.")
 @mechanism_argument
 @_set_option
 @click.option("--min-margin", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
@@ -204,7 +204,7 @@ def check(file, overrides, min_margin, fmt, timeout):
 # -------------------------------------------------------------------------- assemble
 
 
-@click.command("assemble")
+@click.command("assemble", short_help="Solve F = 0: the assembly modes, each with its JF rank.")
 @mechanism_argument
 @click.option("--input", "inputs", multiple=True, metavar="NAME=VALUE,...",
               help="Pose parameters to hold (e.g. theta_link1=0.3); default: chosen "
@@ -238,7 +238,7 @@ def assemble(file, inputs, overrides, starts, seed, fmt):
 # ------------------------------------------------------------------------------ draw
 
 
-@click.command("draw")
+@click.command("draw", short_help="Draw the mechanism, or a witness with its self-stress.")
 @mechanism_argument
 @_out_option()
 @click.option("--witness", "witness", metavar="CONDITION_ID",
@@ -271,6 +271,8 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
                 _fail(f"condition {witness} was not reached in the time budget", 3)
             raise click.BadParameter(f"no condition {witness!r}; the conditions are "
                                      + (", ".join(ids) or "none"), param_hint="--witness")
+        if (cond.witness is None or not cond.witness.found) and not finished:
+            _fail(f"the time budget ran out before the witness of {witness} was found", 3)
         d = _write_guard(core.draw_witness, mech, cond, path, size=wh)
         click.echo(f"wrote {path} ({wh[0]}x{wh[1]}): witness of {cond.id}, "
                    f"σ_min/σ_max = {d.sigma_min:.1e}")
@@ -285,7 +287,7 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
 # ---------------------------------------------------------------------------- cspace
 
 
-@click.command("cspace")
+@click.command("cspace", short_help="Plot the C-space of a 1-dof mechanism; --sweep a parameter.")
 @mechanism_argument
 @_out_option()
 @click.option("--axes", metavar="NAME,NAME",
@@ -347,7 +349,7 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt):
 # ---------------------------------------------------------------------------- report
 
 
-@click.command("report")
+@click.command("report", short_help="The whole analysis as one self-contained HTML page.")
 @mechanism_argument
 @_out_option(help="Output page (.html).")
 @_set_option
