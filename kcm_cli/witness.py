@@ -41,9 +41,9 @@ class DesignMap:
     def w_of(self, delta):
         return np.where(self.positive, np.log(np.maximum(delta, 1e-300)), delta)
 
-    def start(self, rng) -> np.ndarray:
+    def start(self, rng, spread: float = 0.4) -> np.ndarray:
         base = self.w_of(np.where(self.positive, np.abs(self.values) + 1e-3, self.values))
-        jitter = rng.normal(0.0, 0.4, size=base.shape)
+        jitter = rng.normal(0.0, spread, size=base.shape)
         scale = np.where(self.positive, 1.0, np.maximum(np.abs(self.values), 0.5))
         return base + jitter * scale
 
@@ -116,7 +116,7 @@ class SingularSystem:
 def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequence[int]],
                    extra: Sequence[sympy.Expr] = (), tries: int = 40, seed: int = 0,
                    deadline: Optional[float] = None, system: Optional[SingularSystem] = None,
-                   accept: Optional[Callable] = None):
+                   accept: Optional[Callable] = None, keep: int = 2):
     """(u, δ, [λ_k]) with F = 0 and JFᵀλ_k = 0 on the given rows, or None.
 
     Each try first assembles the mechanism (F = 0 at a jittered design) and starts the
@@ -128,10 +128,12 @@ def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequen
     rng = np.random.default_rng(seed)
     dm = ss.dm
     scale = max(1.0, float(np.max(np.abs(dm.values)))) if len(dm.values) else 1.0
-    for _ in range(tries):
-        if deadline is not None and time.monotonic() > deadline:
+    found = []
+    for t in range(tries):
+        if deadline is not None and time.monotonic() > deadline or len(found) >= keep:
             break
-        w0 = dm.start(rng)
+        # Start near the file's design, wider as tries fail: witnesses a user recognises.
+        w0 = dm.start(rng, spread=min(0.4, 0.05 * (1 + t)))
         delta0 = dm.delta(w0)
         u0 = np.empty(nk.p)
         u0[0::3] = rng.uniform(-np.pi, np.pi, nk.p // 3)
@@ -161,8 +163,11 @@ def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequen
                 continue
             # Every joint of the support must carry load: otherwise it is another component.
             if all(_loaded(lam, rows, nk.kcm) for lam, rows in zip(lams, ss.rows)):
-                return u, delta, lams
-    return None
+                found.append((u, delta, lams))
+    if not found:
+        return None
+    ref = dm.values
+    return min(found, key=lambda f: float(np.linalg.norm((f[1] - ref) / np.maximum(np.abs(ref), 1.0))))
 
 
 def newton(ss: SingularSystem, x, steps: int = 30):
