@@ -291,7 +291,7 @@ def reduce_kcm(kcm: KCM) -> Reduction:
             pivots[k] = Pivot(pv.variable, _reduce_signs(trig_normal(pv.value.xreplace(sub)), eps),
                               pv.row, pv.joint)
         branches.append(Branch(j.name, link, None if other == mech.base else other,
-                               -offset, eps, row, cos_v, sin_v))
+                               offset, eps, row, cos_v, sin_v))
         units |= {eps, -eps}
     pivot_all()
     # Rows that became identically zero (a constraint repeated by another joint, such as a

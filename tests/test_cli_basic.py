@@ -370,8 +370,6 @@ def test_conditions_text_and_latex():
     assert "\\begin{align}" in tex and "\\text{or}" in tex and "\\text{for some }" in tex
 
 
-@pytest.mark.xfail(reason="kcm.reduce_kcm stores Branch.offset with the wrong sign "
-                          "(arg r_link - arg r_other); reported to the lead", strict=False)
 def test_branch_relation_tilted_slide(capsys, tmp_path):
     f = tmp_path / "tilted.yaml"
     f.write_text("name: tilted\nparameters: {l1: {value: 1, positive: true}, e: 0.2}\n"
