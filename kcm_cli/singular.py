@@ -10,7 +10,6 @@ system where several loops meet — and combine loops loaded at once into corank
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 from itertools import combinations
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 

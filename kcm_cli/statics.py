@@ -21,7 +21,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import sympy
 
-from .kcm import Frames, Pose, cross, rotation, trig_normal
+from .kcm import Frames, Pose, cross, trig_normal
 from .model import Joint, JointType, Mechanism
 from .supports import Chain
 

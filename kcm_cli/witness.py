@@ -12,7 +12,7 @@ system), and JF's smallest singular value there must vanish.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Callable, List, Optional, Sequence, Tuple
 
 import numpy as np
 import sympy
@@ -275,7 +275,6 @@ def witness_for(cond: Condition, mech: Mechanism, kcm: KCM, nk: NumericKCM, seed
 
 def attach_witnesses(mech: Mechanism, kcm: KCM, conditions: Sequence[Condition], budget,
                      seed: int = 0) -> List[Condition]:
-    import time
 
     nk = NumericKCM(kcm)
     out = []

@@ -7,45 +7,12 @@ plus sympy).
 from __future__ import annotations
 
 import importlib
-import re
 import sys
-from typing import Dict, Sequence
 
 import click
 
-from .common import Exit, format_option, load_or_exit, mechanism_argument, timeout_option
-
-_ASSIGNMENT = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*(.*\S)\s*$")
-
-
-def parse_assignments(texts: Sequence[str], option: str) -> Dict[str, float]:
-    """'theta_link1=0.3,x_link1=pi/2' (one or more options) → {name: float}.
-
-    Values are numbers or constant expressions of the file grammar (pi, sqrt, ...), parsed
-    by the safe parser. Raises click.BadParameter with a one-line message.
-    """
-    from ..expressions import ExpressionError, parse_expression
-
-    out: Dict[str, float] = {}
-    for text in texts:
-        for item in text.split(","):
-            if not item.strip():
-                raise click.BadParameter(f"empty item in {text!r}; expected NAME=VALUE,...",
-                                         param_hint=option)
-            m = _ASSIGNMENT.match(item)
-            if not m:
-                raise click.BadParameter(f"{item.strip()!r} is not NAME=VALUE", param_hint=option)
-            name, value = m.group(1), m.group(2)
-            if name in out:
-                raise click.BadParameter(f"{name} given twice", param_hint=option)
-            try:
-                number = float(parse_expression(value, {}))
-            except (ExpressionError, TypeError, ValueError) as err:
-                msg = getattr(err, "message", None) or str(err) or "not a real number"
-                raise click.BadParameter(f"{name}={value}: {msg}", param_hint=option)
-            out[name] = number
-    return out
-
+from .common import (Exit, format_option, load_or_exit, mechanism_argument, parse_assignments,
+                     timeout_option)
 
 def _at_option(f):
     return click.option(

@@ -14,39 +14,15 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import click
 
-from .common import Exit, emit_json, load_or_exit, mechanism_argument, timeout_option
+from .common import (Exit, emit_json, load_or_exit, mechanism_argument, parse_assignments,
+                     timeout_option)
 
-_ASSIGNMENT = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*(.*\S)\s*$")
 _SIZE = re.compile(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
 
 
 def _fail(message: str, code: int = 2):
     click.echo(f"kcm: {message}", err=True)
     raise Exit(code)
-
-
-def parse_assignments(texts: Sequence[str], option: str) -> Dict[str, float]:
-    """'d0=1.2,l1=2' (one or more options) → {name: float}; values may be constant
-    expressions of the file grammar (pi/2, sqrt(2)), parsed by the safe parser."""
-    from ..expressions import ExpressionError, parse_expression
-
-    out: Dict[str, float] = {}
-    for text in texts:
-        for item in text.split(","):
-            m = _ASSIGNMENT.match(item)
-            if not m:
-                raise click.BadParameter(f"{item.strip()!r} is not NAME=VALUE",
-                                         param_hint=option)
-            name, value = m.group(1), m.group(2)
-            if name in out:
-                raise click.BadParameter(f"{name} given twice", param_hint=option)
-            try:
-                number = float(parse_expression(value, {}))
-            except (ExpressionError, TypeError, ValueError) as err:
-                msg = getattr(err, "message", None) or str(err) or "not a real number"
-                raise click.BadParameter(f"{name}={value}: {msg}", param_hint=option)
-            out[name] = number
-    return out
 
 
 def _design(mech, overrides: Sequence[str]) -> Optional[Dict[str, float]]:
