@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .assembly import CSpace, NotOneDof, angle_mask, trace_cspace
+from .assembly import CSpace, NotOneDof, trace_cspace
 from .draw import COLOURS, DEFAULT_SIZE, output_kind, pyplot_free_figure, save_figure
 from .kcm import KCM, compile_kcm
 from .model import Mechanism

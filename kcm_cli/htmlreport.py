@@ -11,7 +11,6 @@ from __future__ import annotations
 import base64
 import html
 import io
-import math
 from typing import Dict, List, Optional
 
 import numpy as np
@@ -325,7 +324,7 @@ def _condition_html(mech, kcm, num, cond: Condition, chk) -> str:
         out += [f"<li>{expr_formula(g)}</li>" for g in cond.all_of]
         out.append("</ul>")
     if cond.system is not None:
-        out.append(f"<p>Implicit: the design is on the condition when some values of "
+        out.append("<p>Implicit: the design is on the condition when some values of "
                    + ", ".join(unicode_expr(u) for u in cond.system.unknowns)
                    + f" solve all {len(cond.system.equations)} equations"
                    + (f" ({esc(cond.system.reason)})" if cond.system.reason else "") + ":</p><ul>")
