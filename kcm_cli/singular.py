@@ -282,6 +282,27 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
 # ---------------------------------------------------------------------------------------
 
 
+def _crosscheck(kcm: KCM, conditions: Sequence[Condition], budget: Budget) -> str:
+    """Compare the corank-1 factors with a Gröbner elimination of the reduced system."""
+    from .eliminate import agrees, eliminate
+    from .kcm import reduce_kcm
+
+    first = [c for c in conditions if c.corank == 1]
+    if any(not c.factors for c in first):
+        return "Gröbner cross-check skipped: some conditions are implicit or simultaneous"
+    seconds = max(1.0, min(60.0, budget.left))
+    e = eliminate(reduce_kcm(kcm), timeout=seconds)
+    if e is None:
+        return f"Gröbner cross-check: the elimination did not finish in {seconds:.0f} s"
+    missing, extra = agrees(e, [f for c in first for f in list(c.factors) + [d for d, _ in c.dropped]])
+    if not missing and not extra:
+        return (f"Gröbner cross-check: eliminating the pose parameters from the reduced system "
+                f"gives the same {len(e.factors)} factors ({e.seconds:.2f} s)")
+    return ("Gröbner cross-check DISAGREES: elimination also has "
+            + (", ".join(sympy.sstr(f) for f in missing) or "nothing more")
+            + "; statics also has " + (", ".join(sympy.sstr(f) for f in extra) or "nothing more"))
+
+
 def _without_repeats(conditions: List[Condition], notes: List[str]) -> List[Condition]:
     """A component whose design condition repeats an earlier one (smaller support) adds
     nothing to the union of corank-1 conditions. Same arms in the same order give the same
@@ -300,7 +321,7 @@ def _without_repeats(conditions: List[Condition], notes: List[str]) -> List[Cond
 
 def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
             progress: Optional[Callable[[str], None]] = None, kcm: Optional[KCM] = None,
-            seed: int = 0) -> Analysis:
+            seed: int = 0, crosscheck: bool = False) -> Analysis:
     """Every component of Σ with its Grashof-type condition; raises `PartialAnalysis` with
     what was finished when the budget runs out."""
     budget = Budget(timeout, progress)
@@ -334,6 +355,9 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
             conditions.append(cond)
         conditions = _without_repeats(conditions, notes)
         conditions.extend(corank2_conditions(mech, kcm, loops, budget))
+        if crosscheck:
+            budget.check("Gröbner cross-check")
+            notes.append(_crosscheck(kcm, conditions, budget))
         if witness:
             from .witness import attach_witnesses
 

@@ -172,3 +172,19 @@ def test_budget_exhausted_gives_what_finished():
     with pytest.raises(PartialAnalysis) as err:
         analyse(mech, timeout=1e-9)
     assert err.value.analysis.complete is False
+
+
+@pytest.mark.parametrize("name", ["rrrp", "slider_crank", "fourbar"])
+def test_groebner_elimination_of_the_reduced_system_agrees(name):
+    """A second derivation by a different road: lex Gröbner elimination of the reduced
+    singular system gives exactly the factors statics found (kept and dropped)."""
+    from kcm_cli.eliminate import agrees, eliminate
+    from kcm_cli.kcm import reduce_kcm
+
+    mech = load(name)
+    e = eliminate(reduce_kcm(compile_kcm(mech)), timeout=60)
+    assert e is not None
+    facs = [f for c in analyse(mech).conditions if c.corank == 1
+            for f in list(c.factors) + [d for d, _ in c.dropped]]
+    assert agrees(e, facs) == ([], [])
+    assert len(e.factors) == len(facs)

@@ -26,7 +26,8 @@ def _status(fmt: str):
         yield lambda label: st.update(f"kcm: {label}")
 
 
-def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: str):
+def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: str,
+         crosscheck: bool = False):
     from .. import report
     from ..kcm import compile_kcm
     from ..singular import PartialAnalysis, analyse
@@ -36,7 +37,7 @@ def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: st
     try:
         with _status(fmt) as progress:
             analysis = analyse(mech, timeout=timeout, witness=witness, progress=progress,
-                               kcm=kcm, seed=seed)
+                               kcm=kcm, seed=seed, crosscheck=crosscheck)
     except PartialAnalysis as part:
         report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names)
         click.echo(f"kcm: {part} (budget {timeout:g} s); what finished is printed above. "
@@ -48,6 +49,9 @@ def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: st
 
 
 def _options(f):
+    f = click.option("--crosscheck", is_flag=True,
+                     help="Also eliminate the pose parameters by a Gröbner basis of the reduced "
+                          "system (small mechanisms; at most 60 s) and compare.")(f)
     f = click.option("--seed", type=int, default=0, show_default=True,
                      help="Seed of the witness search (results are deterministic).")(f)
     f = click.option("--witness/--no-witness", default=False,
@@ -58,16 +62,16 @@ def _options(f):
 
 @click.command("grashof")
 @_options
-def grashof(file, fmt, timeout, witness, seed):
+def grashof(file, fmt, timeout, witness, seed, crosscheck):
     """Grashof-type conditions: the designs whose C-space is singular (Eqs. 14, 19, 20)."""
-    _run(file, fmt, timeout, witness, seed, "grashof")
+    _run(file, fmt, timeout, witness, seed, "grashof", crosscheck)
 
 
 @click.command("singular")
 @_options
-def singular(file, fmt, timeout, witness, seed):
+def singular(file, fmt, timeout, witness, seed, crosscheck):
     """The singular set of the KCM on the C-space, by corank, with pose conditions (Eqs. 13, 18, 20)."""
-    _run(file, fmt, timeout, witness, seed, "singular")
+    _run(file, fmt, timeout, witness, seed, "singular", crosscheck)
 
 
 COMMANDS = (grashof, singular)
