@@ -240,17 +240,24 @@ def reduce_kcm(kcm: KCM) -> Reduction:
     units = {sympy.Integer(1), sympy.Integer(-1)}
 
     def substitute(sub: Dict):
+        # Only expressions holding the variable change (trig_normal is idempotent), so the
+        # others are left alone: this keeps the reduction near-linear on long chains.
         for i in list(eqs):
-            eqs[i] = trig_normal(eqs[i].xreplace(sub))
+            if any(v in eqs[i].free_symbols for v in sub):
+                eqs[i] = trig_normal(eqs[i].xreplace(sub))
         for k, pv in enumerate(pivots):
-            pivots[k] = Pivot(pv.variable, trig_normal(pv.value.xreplace(sub)), pv.row, pv.joint)
+            if any(v in pv.value.free_symbols for v in sub):
+                pivots[k] = Pivot(pv.variable, trig_normal(pv.value.xreplace(sub)), pv.row,
+                                  pv.joint)
 
     def pivot_all():
         progress = True
         while progress:
             progress = False
+            live = set(remaining)  # a set: `in` on the list of symbols was O(p) each time
+            candidates = [v for v in trans if v in live]
             for i in sorted(eqs):
-                found = _unit_pivot(eqs[i], [v for v in trans if v in remaining], units)
+                found = _unit_pivot(eqs[i], candidates, units)
                 if found is None:
                     continue
                 v, val = found
