@@ -39,6 +39,10 @@ MAX_EXPANDED = 50_000  # nodes reachable from the root, aliases counted each tim
 MAX_ALIASES = 1_000
 # sympy needs up to ~0.3 ms per character of an adversarial expression: bound the total.
 MAX_EXPRESSION_CHARS = 10_000
+# The size budget of a mechanism (the catalogue's largest has 9 joints): beyond it the
+# symbolic commands could not finish in any reasonable budget, so the file is refused at once.
+MAX_LINKS = 200
+MAX_JOINTS = 200
 
 TOP_KEYS = ("name", "description", "parameters", "links", "base", "joints")
 REQUIRED_TOP_KEYS = ("links", "base", "joints")
@@ -499,6 +503,10 @@ class _Checker:
         items = self.sequence(node, "links")
         if items is None:
             return None
+        if len(items) > MAX_LINKS:
+            self.add(node, "links", f"refused: {len(items)} links (the size budget is "
+                                    f"{MAX_LINKS})")
+            return None
         result: List[Link] = []
         seen = set()
         for i, item in enumerate(items):
@@ -530,6 +538,11 @@ class _Checker:
         """The joints in file order; `known` is None when the links were unreadable."""
         items = self.sequence(node, "joints")
         if items is None:
+            return None
+        if len(items) > MAX_JOINTS:
+            self.add(node, "joints", f"refused: {len(items)} joints (the size budget is "
+                                     f"{MAX_JOINTS})")
+            self._edges_complete = False
             return None
         result: List[Joint] = []
         names: set = set()
