@@ -327,7 +327,9 @@ class _Parser:
     def _check_result(self, result: sympy.Expr) -> None:
         if result.has(sympy.zoo, sympy.oo, -sympy.oo, sympy.nan):
             raise ExpressionError("expression is not finite (division by zero?)", 0)
-        if result.has(sympy.I):
+        # (-8)^(1/3) is sympy's principal root 2*(-1)^(1/3), complex without an explicit I.
+        if result.has(sympy.I) or any(p.base.is_negative and not p.exp.is_integer
+                                      for p in result.atoms(sympy.Pow)):
             raise ExpressionError("expression is not real (square root of a negative?)", 0)
         for e in _exponents(result):
             if abs(e) > MAX_DEGREE:
