@@ -250,7 +250,8 @@ def _check_all_of(cond: Condition, space: _Space, by_name, top: int = 2,
                           "" if best else "no real design on the simultaneous set was reached")
 
 
-def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12) -> ConditionCheck:
+def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
+                  deadline: Optional[float] = None) -> ConditionCheck:
     from scipy.optimize import least_squares, minimize
 
     sysm = cond.system
@@ -278,6 +279,8 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12) -> 
     # 1. Is δ0 itself on the condition? Fit the unknowns with δ held at δ0.
     best_z, best_r = None, math.inf
     for z0 in z_starts:
+        if _late(deadline):
+            break
         def r_at(z):
             return res(np.concatenate([space.x0, z]))
 
@@ -308,6 +311,8 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12) -> 
     bounds = space.bounds + [(None, None)] * m
     best: Optional[Nearest] = None
     for s in starts_dz:
+        if _late(deadline):
+            break
         sol = minimize(lambda z: float((z[:n] - x0) @ (z[:n] - x0)), s,
                        jac=lambda z: np.concatenate([2 * (z[:n] - x0), np.zeros(m)]),
                        method="SLSQP", bounds=bounds,
@@ -324,8 +329,14 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12) -> 
                           "" if best else "no real solution of the system was reached")
 
 
-def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None
-                 ) -> CheckResult:
+def _late(deadline: Optional[float]) -> bool:
+    import time
+
+    return deadline is not None and time.monotonic() > deadline
+
+
+def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
+                 deadline: Optional[float] = None) -> CheckResult:
     """Evaluate every condition of `analysis` at the design (file values overridden by
     `design`, a {name: value} mapping) and find the nearest singular design.
 
@@ -347,13 +358,19 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     by_name = {p.name: p.symbol for p in mech.parameters}
     checks: List[ConditionCheck] = []
     notes: List[str] = list(analysis.notes)
+    complete = analysis.complete
     for cond in analysis.conditions:
-        if cond.factors:
+        if _late(deadline):
+            # Out of time (`time.monotonic()` deadline): say so instead of going on.
+            checks.append(ConditionCheck(cond.id, cond.corank, "none", False, None,
+                                         "not checked: the time budget ran out"))
+            complete = False
+        elif cond.factors:
             checks.append(_check_factors(cond, space, by_name))
         elif cond.all_of:
             checks.append(_check_all_of(cond, space, by_name))
         elif cond.system is not None:
-            checks.append(_check_system(cond, space, by_name))
+            checks.append(_check_system(cond, space, by_name, deadline=deadline))
         else:
             checks.append(ConditionCheck(cond.id, cond.corank, "none", False, None,
                                          "the condition has no equations to evaluate"))
@@ -366,7 +383,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     if margin is not None and margin <= space.tol:
         margin = 0.0
     return CheckResult(analysis.mechanism, space.as_dict(x0), regular, margin, nearest,
-                       tuple(checks), space.tol, analysis.complete, tuple(notes))
+                       tuple(checks), space.tol, complete, tuple(notes))
 
 
 def result_json(r: CheckResult, min_margin: Optional[float] = None) -> dict:

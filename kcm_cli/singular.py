@@ -113,12 +113,15 @@ def _joint_order(mech: Mechanism, joints) -> Tuple[str, ...]:
     return tuple(sorted(set(joints), key=order.get))
 
 
-def _fiber(mech: Mechanism, support_links: Sequence[str], support_joints: Sequence[str]) -> int:
-    """Dimension left to the rest of the mechanism once the loaded part is fixed."""
+def _fiber(mech: Mechanism, support_links: Sequence[str], support_joints: Sequence[str],
+           free_turns: int = 0) -> int:
+    """Dimension left in a singular configuration once the loaded part is fixed: the rest of
+    the mechanism's count 3k − 2t, plus what the loaded part keeps itself (3 when it does
+    not reach the base; a turn for each link whose loaded joints coincide)."""
     k_rest = sum(1 for l in mech.mobile_links if l not in support_links)
     t_rest = sum(1 for j in mech.joints if j.name not in support_joints)
     floating = 0 if mech.base in support_links else 3
-    return 3 * k_rest - 2 * t_rest + floating
+    return 3 * k_rest - 2 * t_rest + floating + free_turns
 
 
 def _rest_note(mech, support_links) -> Tuple[str, ...]:
@@ -129,20 +132,29 @@ def _rest_note(mech, support_links) -> Tuple[str, ...]:
             "configuration (an open condition on the design)",)
 
 
-def loop_condition(mech: Mechanism, kcm: KCM, support: Support, ls: LoopStatics) -> Condition:
+def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
+                   ls: LoopStatics) -> Tuple[Optional[Condition], Optional[str]]:
+    """The component of one loaded loop, or (None, why it has none)."""
     joints = _joint_order(mech, support.joints)
     links = support.links
-    fiber = _fiber(mech, links, joints)
+    # A link whose loaded joints coincide can turn about them; with the base, so can the
+    # whole straightened loop.
+    turns = sum(1 for a in ls.arms if a.direction is None)
+    fiber = _fiber(mech, links, joints, turns)
     mu = kcm.p - kcm.c
     notes = list(_rest_note(mech, links))
     cid = "loop-" + "-".join(ls.walk.joints)
+    loops = (ls.walk.joints,)
     if ls.couple:
-        return Condition(cid, 1, joints, (ls.walk.joints,), (), (), "every design", (), None,
-                         (), mu - max(fiber, 0), ls.reading, tuple(notes))
-    kept, dropped = screen(ls.factors)
-    all_of = None
+        return _couple_condition(mech, kcm, cid, joints, ls, fiber)
     if any(e.is_number for _, e in ls.parallel):
-        return None  # two non-parallel slides on one link: no force line fits both
+        return None, f"loop {'-'.join(ls.walk.joints)} carries no self-stress: a link's two " \
+                     "slides are not parallel"
+    kept, dropped = screen(ls.factors)
+    if not kept:
+        return None, (f"loop {'-'.join(ls.walk.joints)} is never loaded: no factor of "
+                      f"{ls.compact} can vanish ({dropped[0][1] if dropped else 'none'})")
+    all_of = None
     if ls.parallel:
         # A link with two loaded slides: they must be parallel as well (codimension 2).
         extra = [sympy.expand(e) for _, e in ls.parallel]
@@ -152,16 +164,45 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support, ls: LoopStatics)
         notes.append("a factor vanishes identically: every design of this family is singular")
     pose = list(ls.relations) + [f"{sympy.sstr(e)} = 0   ({label})" for label, e in ls.positions]
     if fiber < 0:
-        # The rest over-constrains the loop: its equations must be solved together with it.
-        rs = raw_system(mech, kcm, [j.name for j in mech.joints], [l.name for l in mech.links])
+        # The rest over-constrains the straightened loop: it must still assemble, which is a
+        # further equation on the design. Kept implicit: every joint's equations, the stress
+        # on the loop's joints only.
+        rs = raw_system(mech, kcm, joints, [l.name for l in mech.links],
+                        constrained=[j.name for j in mech.joints])
+        rest = [l for l in mech.mobile_links if l not in links]
         sys_ = System(rs.equations, rs.unknowns,
-                      "the rest of the mechanism is over-constrained relative to this loop")
-        return Condition(cid, 1, joints, (ls.walk.joints,), (), tuple(dropped), ls.compact, None,
-                         sys_, tuple(pose), mu + 1, ls.reading, tuple(notes))
-    return Condition(cid, 1, joints, (ls.walk.joints,), () if all_of else tuple(kept),
+                      f"the rest of the mechanism ({', '.join(rest)}) over-constrains the "
+                      "straightened loop: it must assemble as well")
+        return Condition(cid, 1, joints, loops, (), tuple(dropped),
+                         f"{ls.compact}, and the rest assembles (implicit)", None, sys_,
+                         tuple(pose), mu + 1 - fiber, ls.reading,
+                         tuple(n for n in notes if not n.startswith("and the rest"))), None
+    return Condition(cid, 1, joints, loops, () if all_of else tuple(kept),
                      tuple(dropped), ls.compact, all_of, None, tuple(pose),
                      mu + (1 if all_of is None else len(all_of)) - fiber, ls.reading,
-                     tuple(notes))
+                     tuple(notes)), None
+
+
+def _couple_condition(mech, kcm, cid, joints, ls: LoopStatics,
+                      fiber: int) -> Tuple[Optional[Condition], Optional[str]]:
+    """An all-P loop: its relative angles must close round the loop (Π r_out r̄_in real),
+    and then its angle equations are dependent: a couple loads it in every configuration."""
+    closure = ls.closure
+    mu = kcm.p - kcm.c
+    loops = (ls.walk.joints,)
+    if closure.is_number and closure != 0:
+        return None, (f"loop {'-'.join(ls.walk.joints)}: its slides' directions never close "
+                      "round the loop, so the mechanism cannot be assembled (empty C-space)")
+    if closure == 0:
+        # The factor 0 vanishes for every design: FORMAT.md's "any factor vanishes" holds.
+        return Condition(cid, 1, joints, loops, (sympy.Integer(0),), (), "every design", None,
+                         None, (), 0, ls.reading,
+                         ("every configuration of every design is singular",)), None
+    kept, dropped = design_factors(closure)
+    return Condition(cid, 1, joints, loops, tuple(kept), tuple(dropped),
+                     f"{sympy.sstr(closure)} = 0", None, None, (), max(0, mu + 1 - max(fiber, 0)),
+                     ls.reading + "; it assembles only when its slides' directions close",
+                     ("where it assembles, every configuration is singular",)), None
 
 
 def multi_condition(mech: Mechanism, kcm: KCM, support: Support) -> Condition:
@@ -344,10 +385,9 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
             budget.check(label)
             if walk is not None:
                 ls = loop_statics(mech, walk, kcm.pose)
-                cond = loop_condition(mech, kcm, s, ls)
+                cond, why = loop_condition(mech, kcm, s, ls)
                 if cond is None:
-                    notes.append(f"loop {'-'.join(walk.joints)} carries no self-stress: "
-                                 "a link's two slides are not parallel")
+                    notes.append(why)
                     continue
                 loops.append((s, ls, cond))
             else:
@@ -366,5 +406,11 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
         raise partial(str(e)) from None
     if not sups:
         notes.append("no loop can carry a self-stress: the C-space is never singular")
+    if kcm.c > kcm.p:
+        notes.append(f"over-constrained: c = {kcm.c} > p = {kcm.p}, so JF has corank at least "
+                     f"{kcm.c - kcm.p} everywhere: every configuration, where the mechanism "
+                     "assembles, is singular")
+    elif sups and not conditions:
+        notes.append("no design of this family has a singular C-space")
     return Analysis(mech.name, tuple(p.name for p in mech.parameters), tuple(conditions),
                     tuple(notes))

@@ -159,6 +159,7 @@ class LoopStatics:
     parallel: Tuple[Tuple[str, sympy.Expr], ...]  # P–P links: slides must be parallel
     reading: str
     couple: bool  # an all-P loop: the self-stress is a pure couple
+    closure: sympy.Expr = sympy.Integer(0)  # all-P loop: Im Π r_out r̄_in, zero when it closes
 
 
 def loop_statics(mech: Mechanism, walk: Chain, pose: Pose) -> LoopStatics:
@@ -169,7 +170,8 @@ def loop_statics(mech: Mechanism, walk: Chain, pose: Pose) -> LoopStatics:
     if not rj:
         return LoopStatics(walk, tuple(arms), (), "", (), (), (),
                            f"an all-P loop ({', '.join(pj)}): its angle equations are "
-                           "dependent, a couple loads it in every configuration", True)
+                           "dependent, a couple loads it in every configuration", True,
+                           _angle_closure(mech, walk))
     lengths = declared_order(mech, [a.length for a in arms])
     factors = tuple(sign_family(lengths))
     relations = _relations(mech, walk, arms, joints, pose)
@@ -184,6 +186,21 @@ def loop_statics(mech: Mechanism, walk: Chain, pose: Pose) -> LoopStatics:
         reading = f"the R joints {', '.join(rj)} are collinear: the loop is flattened"
     return LoopStatics(walk, tuple(arms), factors, compact(lengths), relations, positions,
                        parallel, reading, False)
+
+
+def _angle_closure(mech: Mechanism, walk: Chain) -> sympy.Expr:
+    """Each P joint makes its two slides parallel, so going round an all-P loop the turns
+    from each link's incoming slide to its outgoing one must add up to 0 mod π:
+    Im Π (r_out · conj r_in) = 0 (as complex numbers)."""
+    joints = [mech.joint(j) for j in walk.joints]
+    z = sympy.Integer(1)
+    n = len(joints)
+    for i in range(n):
+        link = walk.links[i]
+        r_in = joints[i - 1].direction_on(link)
+        r_out = joints[i].direction_on(link)
+        z = sympy.expand(z * (r_out[0] + sympy.I * r_out[1]) * (r_in[0] - sympy.I * r_in[1]))
+    return trig_normal(sympy.im(z))
 
 
 def _relations(mech, walk, arms, joints, pose) -> Tuple[str, ...]:
@@ -313,21 +330,26 @@ def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Option
                        "forward-kinematics system (degree 6 for a 3-RPR platform): left implicit")
 
 
-def raw_system(mech: Mechanism, kcm, joints: Sequence[str], links: Sequence[str]):
-    """The general self-stress system on a support: its joints' constraint equations,
-    λᵀ JF = 0 on its links, |λ| = 1 (λ non-zero on every listed joint)."""
+def raw_system(mech: Mechanism, kcm, joints: Sequence[str], links: Sequence[str],
+               constrained: Optional[Sequence[str]] = None):
+    """The general self-stress system on a support: the constraint equations of the
+    `constrained` joints (default: the support's), λᵀ JF = 0 on the links, |λ| = 1, with λ on
+    the support's joints (non-zero on every one of them)."""
     rows = [i for i, (jn, _) in enumerate(kcm.rows) if jn in joints]
+    held = [i for i, (jn, _) in enumerate(kcm.rows) if jn in (constrained or joints)]
     lam = [sympy.Symbol(f"lambda_{kcm.rows[i][0]}_{kcm.rows[i][1]}", real=True) for i in rows]
     pose = kcm.pose
     unknowns = []
     for l in links:
         if l != mech.base:
             unknowns.extend(pose.symbols[3 * pose.links.index(l): 3 * pose.links.index(l) + 3])
-    eqs = [kcm.equations[i] for i in rows]
+    eqs = [kcm.equations[i] for i in held]
     for u in unknowns:
-        eqs.append(trig_normal(sum(lm * sympy.diff(kcm.equations[i], u) for lm, i in zip(lam, rows))))
+        e = trig_normal(sum(lm * sympy.diff(kcm.equations[i], u) for lm, i in zip(lam, rows)))
+        if e != 0:
+            eqs.append(e)
     eqs.append(sum(lm ** 2 for lm in lam) - 1)
     return ChainSystem(tuple(eqs), tuple(unknowns) + tuple(lam),
-                       ("constraint equations of the loaded joints",
+                       ("constraint equations of the joints",
                         "lambda^T JF = 0 on the loaded links, |lambda| = 1"),
                        "general self-stress system: no closed form for this support")

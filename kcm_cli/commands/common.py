@@ -48,8 +48,28 @@ def mechanism_argument(f):
 
 
 def emit_json(obj) -> None:
-    """One JSON object on stdout and nothing else (FORMAT.md)."""
-    sys.stdout.write(json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
+    """One JSON object on stdout and nothing else (FORMAT.md): numpy scalars become numbers,
+    NaN and infinities null (standard JSON has neither)."""
+    sys.stdout.write(json.dumps(_plain(obj), indent=2, sort_keys=False, allow_nan=False) + "\n")
+
+
+def _plain(o):
+    import math
+
+    if isinstance(o, dict):
+        return {str(k): _plain(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_plain(v) for v in o]
+    if hasattr(o, "item") and callable(o.item) and not isinstance(o, (str, bytes)):
+        try:
+            o = o.item()  # numpy scalar
+        except (TypeError, ValueError):
+            return str(o)
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if o is None or isinstance(o, (str, int, float, bool)):
+        return o
+    return str(o)
 
 
 _ASSIGNMENT = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*(.*\S)\s*$")

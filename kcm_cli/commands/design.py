@@ -161,18 +161,21 @@ def check(file, overrides, min_margin, fmt, timeout):
     than M, 2 bad input, 3 out of time."""
     from ..check import check_design, result_json, result_text
 
+    import time
+
+    start = time.monotonic()
     mech = load_or_exit(file)
     design = _design(mech, overrides)
     analysis, finished = _analyse(mech, timeout, witness=False)
     try:
-        result = check_design(mech, analysis, design)
+        result = check_design(mech, analysis, design, deadline=start + timeout)
     except (ValueError, KeyError) as err:
         _fail(str(err))
     if fmt == "json":
         emit_json(result_json(result, min_margin))
     else:
         click.echo(result_text(result, min_margin))
-    if not finished:
+    if not finished or not result.complete:
         raise Exit(3)
     raise Exit(0 if result.passes(min_margin) else 1)
 
