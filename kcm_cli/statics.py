@@ -33,9 +33,14 @@ def length(v) -> sympy.Expr:
     return r.replace(lambda e: isinstance(e, sympy.Abs), lambda e: e.args[0])
 
 
+def has_root(e: sympy.Expr) -> bool:
+    """Whether e contains a fractional power (a square root of a non-square)."""
+    return any(p.exp.is_Rational and not p.exp.is_Integer for p in e.atoms(sympy.Pow))
+
+
 def positive_form(e: sympy.Expr) -> sympy.Expr:
     """A sign-free representative for display: −d0 → d0."""
-    e = sympy.expand(e) if not e.has(sympy.sqrt) else e
+    e = sympy.expand(e) if not has_root(e) else e
     return -e if e.could_extract_minus_sign() else e
 
 
@@ -65,13 +70,13 @@ def arm(mech: Mechanism, link: str, a: Joint, b: Joint) -> Arm:
         r1, r2 = a.direction_on(link), b.direction_on(link)
         gap = (pb[0] - pa[0], pb[1] - pa[1])
         rho = sympy.expand(cross(gap, r1)) / length(r1)
-        return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if rho.has(sympy.sqrt) else rho), perp(r1),
+        return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if has_root(rho) else rho), perp(r1),
                    parallel=sympy.expand(cross(r1, r2)))
     rj, pj = (a, b) if a.type is JointType.R else (b, a)
     c, q, r = rj.point_on(link), pj.point_on(link), pj.direction_on(link)
     # Distance from the R centre to the slide line; ℓ runs along the slide's normal.
     rho = sympy.expand(cross((c[0] - q[0], c[1] - q[1]), r)) / length(r)
-    return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if rho.has(sympy.sqrt) else rho), perp(r))
+    return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if has_root(rho) else rho), perp(r))
 
 
 def arms_along(mech: Mechanism, walk: Chain, closed: bool) -> List[Arm]:
@@ -98,11 +103,43 @@ def declared_order(mech: Mechanism, lengths: Sequence[sympy.Expr]) -> List[sympy
 
 
 def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
-    """ρ_0 ± ρ_1 ± … : 2^(m−1) factors, first sign fixed, in binary sign order."""
+    """ρ_0 ± ρ_1 ± … as polynomial factors, first sign fixed, in binary sign order.
+
+    Arms that are square roots (the distance of two general points, like anchors 2 and 3 of
+    the 3-RPR) are multiplied out over their signs, Π_ε (A + Σ ε_j √R_j), which is even in
+    every √R_j and so a polynomial: FORMAT.md's factors are polynomials in the design."""
     nz = [sympy.expand(l) for l in lengths if l != 0]
     if not nz:
         return [sympy.Integer(0)]
-    pairs = [(l, sympy.expand(-l)) for l in nz[1:]]  # each ± once, no expand per factor
+    rational = [l for l in nz if not has_root(l)]
+    radical = [l for l in nz if has_root(l)]
+    if not rational:
+        rational, radical = radical[:1], radical[1:]
+    pairs = [(l, sympy.expand(-l)) for l in rational[1:]]  # each ± once, no expand per factor
+    linear = [sympy.Add(rational[0], *[p if s > 0 else m for s, (p, m) in zip(signs, pairs)])
+              for signs in product((1, -1), repeat=len(pairs))]
+    if not radical:
+        return linear
+    a = sympy.Dummy("a")
+    roots = [sympy.Dummy(f"r{j}") for j in range(len(radical))]
+    prod = sympy.expand(sympy.Mul(*[a + sum(e * r for e, r in zip(signs, roots))
+                                    for signs in product((1, -1), repeat=len(roots))]))
+    # Only even powers of each root remain: replace r_j² by R_j = ρ_j².
+    squares = {r: sympy.expand(l ** 2) for r, l in zip(roots, radical)}
+    poly = sympy.Poly(prod, *roots)
+    reduced = sympy.Integer(0)
+    for powers, coeff in poly.terms():
+        if any(k % 2 for k in powers):
+            return _explicit_family(nz)  # not even (cannot happen): keep the roots
+        term = coeff
+        for r, k in zip(roots, powers):
+            term *= squares[r] ** (k // 2)
+        reduced += term
+    return [trig_normal(reduced.subs(a, f)) for f in linear]
+
+
+def _explicit_family(nz):
+    pairs = [(l, sympy.expand(-l)) for l in nz[1:]]
     return [sympy.Add(nz[0], *[p if s > 0 else m for s, (p, m) in zip(signs, pairs)])
             for signs in product((1, -1), repeat=len(pairs))]
 

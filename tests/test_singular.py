@@ -97,10 +97,24 @@ def test_3rpr_three_loops_fourth_component_and_corank2():
     expected = [family(d["d1"], d["d4"], d["b1"], d["d2"], d["d5"], d["a1"]),
                 family(d["d1"], d["d4"], d["b2"], d["d3"], d["d6"], d["a2"]),
                 family(d["d2"], d["d5"], b23, d["d3"], d["d6"], a23)]
-    for exp in expected:
+    for exp in expected[:2]:
         assert any(same_up_to_sign(c.factors, exp) for c in loops), exp
+    # The {2, 3} loop's arms |A2 A3|, |B2 B3| are square roots: kcm multiplies them out over
+    # their signs into 8 polynomial factors of degree 4, whose product is the product of the
+    # 32 linear ones (checked at random designs).
+    (c23,) = [c for c in loops if c.support == ("J2", "J3", "J5", "J6", "J8", "J9")]
+    assert len(c23.factors) == 8
+    assert all(sympy.Poly(f, *mech.design_symbols[:8]).total_degree() == 4 for f in c23.factors)
+    assert "sqrt(b1**2 - 2*b1*b2*cos(beta) + b2**2)" in c23.compact
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        point = {s: sympy.Float(v, 30) for s, v in zip(mech.design_symbols, rng.uniform(0.3, 2, 12))}
+        lhs = sympy.Mul(*[f.subs(point) for f in expected[2]])
+        rhs = sympy.Mul(*[f.subs(point) for f in c23.factors])
+        assert abs(abs(lhs) - abs(rhs)) <= 1e-20 * max(1.0, abs(lhs))
     for c in loops:
-        assert len(c.factors) == 32 and c.codimension == 4  # μ + 1, as in Sec. 5.1
+        assert c.codimension == 4  # μ + 1, as in Sec. 5.1
+    assert sorted(len(c.factors) for c in loops) == [8, 32, 32]
     # The fourth corank-1 component: all three legs loaded, reported implicitly.
     (four,) = [c for c in by_corank[1] if c.system is not None]
     assert four.support == tuple(f"J{i}" for i in range(1, 10))
