@@ -44,6 +44,16 @@ def main(argv=None):
         sys.exit(2)
     except common.Exit as e:
         sys.exit(e.code)
+    except (MemoryError, RecursionError) as e:
+        click.echo(f"kcm: refused: the input needs more {'memory' if isinstance(e, MemoryError) else 'nesting'}"
+                   " than kcm allows", err=True)
+        sys.exit(2)
+    except Exception as e:  # a bug of kcm's, not the user's: one line, never a traceback
+        where = next((a for a in (argv or sys.argv[1:]) if a.endswith((".yaml", ".yml"))), "")
+        click.echo(f"kcm: internal error{' on ' + where if where else ''}: "
+                   f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''} "
+                   "(please report it)", err=True)
+        sys.exit(2)
     sys.exit(code or 0)
 
 
