@@ -217,6 +217,9 @@ class _Checker:
         self._link_nodes: Dict[str, Tuple[int, Node]] = {}  # name: (index in links, node)
         self._edges: List[Tuple[str, str]] = []  # the links of every joint, valid or not
         self._edges_complete = True  # False when some joint's links were unreadable
+        self._exact_values: Dict[sympy.Symbol, sympy.Rational] = {}  # the file's values
+        self._placed: List[Tuple[Node, str, sympy.Expr]] = []  # coordinates over parameters
+        self._slides: List[Tuple[Node, str, Tuple[sympy.Expr, sympy.Expr]]] = []
 
     # -- problems ------------------------------------------------------------------------
 
@@ -378,6 +381,8 @@ class _Checker:
             if result:  # "" when over the budget, reported once already
                 self.add(node, path, result)
             return None
+        if result.free_symbols:
+            self._placed.append((node, path, result))
         return result
 
     def _parse_coordinate(self, node: Node, symbols) -> Union[sympy.Expr, str]:
@@ -438,6 +443,8 @@ class _Checker:
                                  symbols)
         if links is not None and base is not None and joints is not None:
             self.connected(base)
+        if not self.problems:
+            self.at_values(parameters)
         if self.problems or name is None or links is None or base is None or joints is None:
             return None
         return Mechanism(name=name, description=description,
@@ -497,6 +504,8 @@ class _Checker:
             symbol = sympy.Symbol(name, nonzero=True, real=True)
         else:  # angles too: they are real, and enter through sin and cos
             symbol = sympy.Symbol(name, real=True)
+        if value is not None:
+            self._exact_values[symbol] = exact
         return Parameter(name=name, symbol=symbol, value=value, where=self.where(key), **flags)
 
     def links(self, node: Node) -> Optional[List[Link]]:
@@ -601,6 +610,9 @@ class _Checker:
                         self.add(items["directions"][1].value[i], f"{dpath}[{i}]",
                                  "zero slide direction")
                         ok = False
+                    else:
+                        self._slides.append((items["directions"][1].value[i],
+                                             f"{dpath}[{i}]", (x, y)))
         if not ok or kind is None or plus_minus is None or points is None or (
                 kind is JointType.P and directions is None):
             return None
@@ -640,6 +652,34 @@ class _Checker:
             return None
         vectors = [self.vector(v, f"{path}[{i}]", symbols) for i, v in enumerate(items)]
         return None if None in vectors else (vectors[0], vectors[1])
+
+    def at_values(self, parameters: List[Parameter]) -> None:
+        """Coordinates must be finite and real, and slide directions non-zero, at the file's
+        parameter values (the design that numeric commands use): 1/(l1 - l2) with l1 = l2,
+        or sqrt(l3 - 2) with l3 = 1, are refused here, where they are written, rather than
+        as NaN deep inside a numerical solver."""
+        values = self._exact_values
+        order = [p.symbol for p in parameters]
+
+        def at(expr):
+            free = expr.free_symbols
+            if not free or not free <= set(values):
+                return None, ""
+            used = ", ".join(f"{s.name} = {values[s]}" for s in order if s in free)
+            return expr.xreplace(values), f"at the file's values ({used})"
+
+        for node, path, expr in self._placed:
+            v, where = at(expr)
+            if v is None:
+                continue
+            if v.has(sympy.zoo, sympy.oo, -sympy.oo, sympy.nan) or v.is_finite is False:
+                self.add(node, path, f"not finite {where}")
+            elif v.has(sympy.I) or v.is_real is False:
+                self.add(node, path, f"not real {where}")
+        for node, path, (x, y) in self._slides:
+            v, where = at(sympy.Matrix([x, y]))
+            if v is not None and v[0].is_zero and v[1].is_zero:
+                self.add(node, path, f"zero slide direction {where}")
 
     def connected(self, base: str) -> None:
         """Every link reachable from the base through joints.
