@@ -233,9 +233,10 @@ def _arm_map(ls: LoopStatics) -> Dict[str, object]:
     return {a.link: a for a in ls.arms}
 
 
-def _compatibility(a: LoopStatics, b: LoopStatics) -> List[sympy.Expr]:
+def _compatibility(a: LoopStatics, b: LoopStatics) -> Optional[List[sympy.Expr]]:
     """Both lines ℓ_a, ℓ_b fix every shared link's angle up to π: the differences of the
-    two prescribed directions must agree on all shared links (β = α = 0 mod π, Eq. 20)."""
+    two prescribed directions must agree on all shared links (β = α = 0 mod π, Eq. 20).
+    None when the assumptions say they never can."""
     ma, mb = _arm_map(a), _arm_map(b)
     shared = [l for l in ma if l in mb and ma[l].direction is not None
               and mb[l].direction is not None]
@@ -255,7 +256,11 @@ def _compatibility(a: LoopStatics, b: LoopStatics) -> List[sympy.Expr]:
             out.append(sympy.im(sympy.expand(w)))
     eqs = []
     for e in out:
+        if trig_normal(e) == 0:
+            continue
         kept, _ = design_factors(e)
+        if not kept:
+            return None  # the directions can never agree: never loaded together
         eqs.extend(kept)
     return eqs
 
@@ -266,7 +271,7 @@ def complex_of(v):
 
 def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support, LoopStatics, Condition]],
                        budget: Budget) -> List[Condition]:
-    groups: Dict[frozenset, List] = {}
+    groups = set()
     by_chains = {frozenset(s.chains): i for i, (s, _, _) in enumerate(loops)}
     for i, k in combinations(range(len(loops)), 2):
         budget.check(f"corank 2: {loops[i][2].id} with {loops[k][2].id}")
@@ -278,7 +283,7 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
             rest = frozenset(set(si.chains) ^ set(sk.chains))
             if rest in by_chains:
                 members.add(by_chains[rest])
-        groups.setdefault(frozenset(members), [])
+        groups.add(frozenset(members))
     out = []
     for members in sorted(groups, key=lambda g: sorted(g)):
         idx = sorted(members)
@@ -286,10 +291,12 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
         if any(c.all_of is not None or c.system is not None or not c.factors for c in conds):
             continue
         compat: List[sympy.Expr] = []
-        for i, k in combinations(idx, 2):
-            for e in _compatibility(loops[i][1], loops[k][1]):
-                if not any(sympy.expand(e - f) == 0 or sympy.expand(e + f) == 0 for f in compat):
-                    compat.append(e)
+        pairs = [_compatibility(loops[i][1], loops[k][1]) for i, k in combinations(idx, 2)]
+        if any(p is None for p in pairs):
+            continue
+        for e in (e for p in pairs for e in p):
+            if not any(sympy.expand(e - f) == 0 or sympy.expand(e + f) == 0 for f in compat):
+                compat.append(e)
         all_of = tuple(sympy.Mul(*c.factors) for c in conds) + tuple(compat)
         joints = _joint_order(mech, [j for c in conds for j in c.support])
         links = [l for i in idx for l in loops[i][0].links]
