@@ -55,10 +55,14 @@ class NumericKCM:
 
     def sigma_min(self, u, delta) -> float:
         """The smallest of the c singular values of JF (0 at a C-space singularity)."""
+        if self.c == 0:  # no constraint at all (no joints): nothing can be singular
+            return 1.0
         s = self.singular_values(u, delta)
         return float(s[-1]) if len(s) >= self.c else 0.0
 
     def relative_sigma_min(self, u, delta) -> float:
+        if self.c == 0:
+            return 1.0
         s = self.singular_values(u, delta)
         if len(s) < self.c:
             return 0.0
