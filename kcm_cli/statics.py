@@ -287,10 +287,29 @@ def _slide_positions(mech, walk, joints, pose) -> Tuple[Tuple[str, sympy.Expr], 
         ca = frames.place(ra.plus, ra.points[0])
         cb = frames.place(rb.plus, rb.points[0])
         slide = frames.rotate(p.minus, p.directions[1])
-        e = trig_normal((cb - ca).dot(slide))
+        e = _modulo_slide(trig_normal((cb - ca).dot(slide)), p, frames)
         out.append((f"{p.name} at its extreme: {ra.name} and {rb.name} face each other "
                     f"across the slide", e))
     return tuple(out)
+
+
+def _modulo_slide(e: sympy.Expr, p: Joint, frames: Frames) -> sympy.Expr:
+    """Drop what the P joint's own parallelism equation makes zero on the C-space and group
+    by the slide's direction: (x_link4 - x_link1)*cos(theta_link1) + … = 0, as in Eq. 18."""
+    f = trig_normal(cross(frames.rotate(p.plus, p.directions[0]),
+                          frames.rotate(p.minus, p.directions[1])))
+    gens = sorted(f.atoms(sympy.sin, sympy.cos), key=lambda g: (
+        g.args[0] != frames.pose.theta(p.plus) if p.plus != frames.base else True, sympy.sstr(g)))
+    if f != 0 and gens:
+        try:
+            others = sorted(e.free_symbols | (e.atoms(sympy.sin, sympy.cos) - set(gens)),
+                            key=sympy.sstr)
+            _, e = sympy.reduced(e, [f], *gens, *others, order="lex")
+        except (sympy.PolynomialError, sympy.CoercionFailed):
+            pass
+    trig = sorted(frames.rotate(p.minus, p.directions[1]).atoms(sympy.sin, sympy.cos),
+                  key=sympy.sstr)
+    return sympy.collect(sympy.expand(e), trig) if trig else e
 
 
 # ---------------------------------------------------------------------------------------

@@ -202,3 +202,35 @@ def test_groebner_elimination_of_the_reduced_system_agrees(name):
             for f in list(c.factors) + [d for d, _ in c.dropped]]
     assert agrees(e, facs) == ([], [])
     assert len(e.factors) == len(facs)
+
+
+def test_pose_conditions_hold_at_the_witnesses():
+    """Eqs. 13 and 18 checked numerically: at each loop's witness configuration the link
+    angles satisfy the printed relations mod π, and the slides sit at their extremes."""
+    import re
+
+    from kcm_cli.statics import loop_statics
+    from kcm_cli.supports import supports, walk_loop
+
+    for name in ("rrrp", "3rpr"):
+        mech = load(name)
+        kcm = compile_kcm(mech)
+        a = analyse(mech, witness=True, seed=2)
+        walks = {"loop-" + "-".join(w.joints): w for w in
+                 (walk_loop(s, mech.base) for s in supports(mech)[0]) if w is not None}
+        for c in a.conditions:
+            if c.id not in walks:
+                continue
+            w = c.witness
+            env = {**{p.symbol: v for p, v in zip(mech.parameters, w.design.values())},
+                   **{s: w.pose[s.name] for s in kcm.pose.symbols}}
+            ls = loop_statics(mech, walks[c.id], kcm.pose)
+            for _, e in ls.positions:
+                assert abs(float(e.subs(env))) < 1e-8, (c.id, e)
+            for rel in ls.relations:
+                lhs, rhs = rel.split(" = ")
+                rhs = re.sub(r" \+ n\d+\*pi$", "", rhs)
+                names = {s.name: s for s in list(kcm.pose.symbols) + list(mech.design_symbols)}
+                diff = float(sympy.sympify(lhs, locals=names).subs(env)
+                             - sympy.sympify(rhs, locals=names).subs(env))
+                assert abs(np.sin(diff)) < 1e-8, (c.id, rel)

@@ -39,11 +39,11 @@ def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: st
             analysis = analyse(mech, timeout=timeout, witness=witness, progress=progress,
                                kcm=kcm, seed=seed, crosscheck=crosscheck)
     except PartialAnalysis as part:
-        report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names)
+        report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names, view=view)
         click.echo(f"kcm: {part} (budget {timeout:g} s); what finished is printed above. "
                    "Try a larger --timeout, or numeric values for some parameters.", err=True)
         raise Exit(3)
-    report.emit("conditions", fmt, analysis, pose_names=kcm.pose.names)
+    report.emit("conditions", fmt, analysis, pose_names=kcm.pose.names, view=view)
     if witness and any(c.witness is not None and not c.witness.found for c in analysis.conditions):
         click.echo("kcm: some conditions have no numerical witness (flagged above)", err=True)
 

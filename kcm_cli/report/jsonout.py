@@ -224,7 +224,8 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
     return out
 
 
-def conditions(analysis, pose_names: Optional[Sequence[str]] = None) -> Dict:
+def conditions(analysis, pose_names: Optional[Sequence[str]] = None,
+               view: str = "grashof") -> Dict:
     """`kcm grashof`: the FORMAT.md object."""
     params = list(analysis.parameters)
     return {

@@ -185,7 +185,7 @@ def _fmt(x) -> str:
     return "-" if x is None else f"{float(x):.6g}"
 
 
-def conditions(analysis, pose_names=None) -> str:
+def conditions(analysis, pose_names=None, view: str = "grashof") -> str:
     head = _comment(f"Grashof-type conditions of {analysis.mechanism} on "
                     + ", ".join(analysis.parameters)
                     + ("" if analysis.complete else " (incomplete: time budget ran out)"))

@@ -316,12 +316,24 @@ def condition(c, parameters: Sequence[str] = ()):
                  box=box.ROUNDED, expand=False)
 
 
-def conditions(analysis, pose_names=None):
+def conditions(analysis, pose_names=None, view: str = "grashof"):
+    """`kcm grashof` (view "grashof": every condition with its explicit factors) or
+    `kcm singular` (view "singular": Σ split by corank, Σ¹ then Σ², the pose side first and
+    the design condition in its compact form)."""
     n = len(analysis.conditions)
-    parts = [_heading(f"Singular set and Grashof-type conditions of {analysis.mechanism}: "
-                      f"{n} condition{'s' if n != 1 else ''} on "
-                      + (", ".join(analysis.parameters) or "(no parameters)"))]
-    parts += [condition(c, analysis.parameters) for c in analysis.conditions]
+    if view == "singular":
+        parts = [_heading(f"Singular set of the KCM of {analysis.mechanism} on its C-space: "
+                          f"{n} component{'s' if n != 1 else ''}")]
+        for k in sorted({c.corank for c in analysis.conditions}):
+            group = [c for c in analysis.conditions if c.corank == k]
+            parts.append(T(f"Σ^{k}: corank {k}, {len(group)} component"
+                           f"{'s' if len(group) != 1 else ''}", "bold"))
+            parts += [singular_component(c, analysis.parameters) for c in group]
+    else:
+        parts = [_heading(f"Singular set and Grashof-type conditions of {analysis.mechanism}: "
+                          f"{n} condition{'s' if n != 1 else ''} on "
+                          + (", ".join(analysis.parameters) or "(no parameters)"))]
+        parts += [condition(c, analysis.parameters) for c in analysis.conditions]
     if not analysis.conditions:
         parts.append(T("No condition: the C-space is regular for every design."))
     if analysis.notes:
@@ -330,6 +342,23 @@ def conditions(analysis, pose_names=None):
         parts.append(T("Incomplete: the time budget ran out before the analysis finished.",
                        "bold"))
     return Group(*parts)
+
+
+def singular_component(c, parameters: Sequence[str] = ()):
+    """One component of Σ: where it is (support, pose conditions, codimension, reading) and,
+    compactly, for which designs."""
+    rows = [("support", ", ".join(c.support) or "-"),
+            ("loops", _lines([" – ".join(l) for l in c.loops]) if c.loops else T("-")),
+            ("pose conditions", _lines(list(c.pose_conditions)) if c.pose_conditions
+             else T("-")),
+            ("reading", c.reading or "-"),
+            ("codimension", str(c.codimension)),
+            ("designs", T(c.compact, "bold")),
+            ("witness", witness(c.witness, parameters))]
+    if c.notes:
+        rows.append(("notes", _lines(list(c.notes))))
+    return Panel(_kv(rows), title=T(f"{c.id}   corank {c.corank}", "bold"), title_align="left",
+                 box=box.ROUNDED, expand=False)
 
 
 # -------------------------------------------------------------------------- kcm analyze
