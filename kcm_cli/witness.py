@@ -231,7 +231,7 @@ def check_system(cond: Condition, mech: Mechanism, kcm: KCM, u, delta, lams) -> 
     free = [s for s in sysm.unknowns if s not in known]
     exprs = [e.xreplace({**vals, **known}) for e in sysm.equations]
     if not free:
-        return float(max(abs(complex(e.evalf())) for e in exprs))
+        return float(max(abs(complex(sympy.N(e))) for e in exprs))
     f = sympy.lambdify([free], exprs, modules="numpy")
     sol = least_squares(lambda z: np.asarray(f(z), float), np.ones(len(free)), xtol=1e-15,
                         ftol=1e-15, gtol=1e-15)
