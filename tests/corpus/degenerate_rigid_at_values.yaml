@@ -1,0 +1,15 @@
+# Degenerate: a four-bar at a flat design (1 + 2 + 1.5 = 4.5): the C-space is one point,
+# the design is on the condition.
+name: flat four-bar
+parameters:
+  l1: {positive: true, value: 1.0}
+  l2: {positive: true, value: 2.0}
+  l3: {positive: true, value: 1.5}
+  l4: {positive: true, value: 4.5}
+links: [ground, crank, coupler, rocker]
+base: ground
+joints:
+  - {type: R, links: [crank, ground], points: [[0, 0], [0, 0]]}
+  - {type: R, links: [coupler, crank], points: [[0, 0], [l1, 0]]}
+  - {type: R, links: [rocker, coupler], points: [[l3, 0], [l2, 0]]}
+  - {type: R, links: [rocker, ground], points: [[0, 0], [l4, 0]]}

@@ -1,0 +1,6 @@
+# Hostile: two documents.
+links: [ground]
+base: ground
+joints: []
+---
+links: [other]
