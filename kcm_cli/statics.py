@@ -115,9 +115,7 @@ def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
     radical = [l for l in nz if has_root(l)]
     if not rational:
         rational, radical = radical[:1], radical[1:]
-    pairs = [(l, sympy.expand(-l)) for l in rational[1:]]  # each ± once, no expand per factor
-    linear = [sympy.Add(rational[0], *[p if s > 0 else m for s, (p, m) in zip(signs, pairs)])
-              for signs in product((1, -1), repeat=len(pairs))]
+    linear = _explicit_family(rational)
     if not radical:
         return linear
     a = sympy.Dummy("a")
@@ -139,6 +137,7 @@ def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
 
 
 def _explicit_family(nz):
+    """nz[0] ± nz[1] ± …, first sign fixed, in binary sign order (each −l expanded once)."""
     pairs = [(l, sympy.expand(-l)) for l in nz[1:]]
     return [sympy.Add(nz[0], *[p if s > 0 else m for s, (p, m) in zip(signs, pairs)])
             for signs in product((1, -1), repeat=len(pairs))]
