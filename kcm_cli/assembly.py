@@ -8,7 +8,9 @@ Pipeline stage "numeric designs" (part 3): `NumericKCM` + a design δ →
   pseudo-arclength continuation, and their connected components;
 - `singular_point`: a configuration where JF drops rank, refined from a nearby guess.
 
-Everything is deterministic: random starts come from `numpy.random.default_rng(seed)`.
+Everything is deterministic: random starts come from `numpy.random.default_rng(seed)`, and
+the work budget of a trace counts Newton iterations, not seconds. Every long loop also stops
+at a `time.monotonic()` deadline when given one; the results then say they are incomplete.
 The translations enter F linearly for fixed angles (Eqs. 4, 10), so every random start first
 gets its translations by linear least squares: starts are then on-scale, and Newton from them
 converges in a few steps.
@@ -16,6 +18,7 @@ converges in a few steps.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -24,6 +27,134 @@ import numpy as np
 from .numeric import NumericKCM
 
 TWO_PI = 2.0 * math.pi
+
+# Newton iterations × p² a C-space trace may spend (p = number of pose parameters): a
+# four-bar (p = 9, needs ~4000) may do ~74000; three chained four-bars (p = 21, needs
+# ~8700) ~13600; six (p = 39, needs ~33000, 30 s) ~3900, about 3 s: tracing with many links
+# stops at a budget, and says so.
+TRACE_WORK = 6e6
+
+
+class Work:
+    """What a numeric search may still spend: a wall-clock `time.monotonic()` deadline and a
+    number of Newton iterations (deterministic: a file stops at the same place on every
+    machine). Loops ask `stop()`; `stopped` then says the result is incomplete."""
+
+    def __init__(self, deadline: Optional[float] = None, iterations: Optional[float] = None):
+        self.deadline = deadline
+        self.iterations = iterations
+        self.used = 0
+        self.stopped = False  # some loop stopped early: the result is incomplete
+        self.out_of_time = False  # ... because the deadline passed
+
+    def spend(self, n: int = 1) -> None:
+        self.used += n
+
+    def exhausted(self, limit: Optional[float] = None) -> bool:
+        """Over the deadline, the iteration budget, or `limit` iterations (a phase's share)."""
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            self.out_of_time = True
+            return True
+        cap = self.iterations if limit is None else limit
+        return cap is not None and self.used >= cap
+
+    def stop(self, limit: Optional[float] = None) -> bool:
+        """`exhausted`, and remember that something was left undone."""
+        if self.exhausted(limit):
+            self.stopped = True
+            return True
+        return False
+
+
+def trace_work(num: NumericKCM) -> float:
+    """The iteration budget of one C-space trace of this mechanism (`TRACE_WORK` / p²)."""
+    return TRACE_WORK / max(num.p, 1) ** 2
+
+
+class AssemblyError(ValueError):
+    """The request cannot be met (unknown input name, no assembly, wrong number of inputs)."""
+
+
+class OutOfTime(AssemblyError):
+    """The deadline passed before there was anything to show (exit status 3)."""
+
+
+# ---------------------------------------------------------------------------------------
+# Designs that cannot be evaluated, mechanisms with nothing to compute
+
+_COORDS: Dict[int, tuple] = {}  # id(mechanism): (mechanism, items, lambdified coordinates)
+
+
+def _coordinates(mech):
+    import sympy
+
+    hit = _COORDS.get(id(mech))
+    if hit is not None and hit[0] is mech:
+        return hit[1], hit[2]
+    items = []  # (joint, what (its path in the file), expr, is a direction)
+    for n, j in enumerate(mech.joints):
+        for side, pt in enumerate(j.points):
+            for axis, e in enumerate(pt):
+                items.append((j, f"joints[{n}].points[{side}][{axis}]", e, False))
+        for side, r in enumerate(j.directions or ()):
+            if any(getattr(e, "free_symbols", None) for e in r):  # both, to see r = 0
+                for axis, e in enumerate(r):
+                    items.append((j, f"joints[{n}].directions[{side}][{axis}]", e, True))
+    items = [it for it in items if it[3] or getattr(it[2], "free_symbols", None)]
+    fn = None
+    if items:
+        fn = sympy.lambdify([list(mech.design_symbols)], [it[2] for it in items],
+                            modules="numpy")
+    if len(_COORDS) > 16:
+        _COORDS.clear()
+    _COORDS[id(mech)] = (mech, items, fn)
+    return items, fn
+
+
+def design_problems(mech, delta: Sequence[float]) -> List[str]:
+    """Why the design δ cannot be evaluated: joint coordinates that are not finite real
+    numbers there (1/(l1 − l2) at l1 = l2, sqrt(l3 − 2) at l3 = 1), slide directions that
+    vanish. The loader refuses these at the file's own values; `--set` can still reach them.
+    [] when the design is fine."""
+    items, fn = _coordinates(mech)
+    if fn is None:
+        return []
+    delta = np.asarray(delta, float)
+    with np.errstate(all="ignore"):
+        values = fn(delta)
+    names = [p.name for p in mech.parameters]
+    out: List[str] = []
+    zero: Dict[str, List[float]] = {}  # 'joints[n].directions[s]': its two components
+    for (j, what, e, is_dir), v in zip(items, values):
+        x = np.asarray(v)
+        real = x.dtype.kind in "biuf" or (x.dtype.kind == "c" and np.all(x.imag == 0))
+        fin = bool(np.all(np.isfinite(x)))
+        used = ", ".join(f"{n} = {d:g}" for n, d in zip(names, delta)
+                         if n in {s.name for s in e.free_symbols})
+        where = f", {j.where}" if j.where is not None else ""
+        if not fin or not real:
+            kind = "not finite" if not fin and real and not np.any(np.isnan(x)) else \
+                "not a real number"
+            out.append(f"{what} = {e} is {kind} at {used} (joint {j.name}{where})")
+        elif is_dir:
+            zero.setdefault(what[:what.rindex("[")], []).append(float(np.real(x)))
+    for n, j in enumerate(mech.joints):
+        for side in range(2 if j.directions else 0):
+            key = f"joints[{n}].directions[{side}]"
+            comps = zero.get(key)
+            if comps is not None and len(comps) == 2 and comps[0] == 0 and comps[1] == 0:
+                where = f", {j.where}" if j.where is not None else ""
+                out.append(f"{key}: zero slide direction at this design (joint {j.name}"
+                           f"{where})")
+    return out
+
+
+def nothing_to_compute(num: NumericKCM, what: str) -> Optional[str]:
+    """A reason when the KCM has no pose parameter at all (only the base): nothing to
+    assemble, trace or draw."""
+    if num.p == 0:
+        return f"no pose parameters (the base is the only link): nothing to {what}"
+    return None
 
 
 # ---------------------------------------------------------------------------------------
@@ -87,12 +218,14 @@ def _residual(num: NumericKCM, u, delta) -> float:
 
 
 def newton(num: NumericKCM, u0: np.ndarray, delta: np.ndarray, free: np.ndarray,
-           tol: float = 1e-12, maxit: int = 60) -> Tuple[np.ndarray, float, bool]:
+           tol: float = 1e-12, maxit: int = 60, work: Optional[Work] = None
+           ) -> Tuple[np.ndarray, float, bool]:
     """Solve F(u) = 0 for the columns `free` (a boolean mask), the others held fixed.
 
     Minimum-norm Gauss–Newton steps (lstsq), with backtracking on |F|: this is Newton for a
     square system and converges quadratically to a nearby point of F = 0 when there are more
-    free unknowns than equations.
+    free unknowns than equations. Each iteration is charged to `work`; an exhausted `work`
+    ends the iteration (not converged).
     """
     u = np.array(u0, dtype=float)
     r = num.F(u, delta)
@@ -101,6 +234,10 @@ def newton(num: NumericKCM, u0: np.ndarray, delta: np.ndarray, free: np.ndarray,
     for _ in range(maxit):
         if np.max(np.abs(r), initial=0.0) <= tol:
             return u, float(np.max(np.abs(r), initial=0.0)), True
+        if work is not None:
+            if work.stop():
+                break
+            work.spend()
         J = num.J(u, delta)[:, free]
         step = np.linalg.lstsq(J, r, rcond=None)[0]
         t = 1.0
@@ -191,6 +328,7 @@ class Assembly:
     dof: int  # p − rank JF at a regular configuration: how many inputs were needed
     starts: int
     notes: Tuple[str, ...] = ()
+    complete: bool = True  # False when the deadline stopped the search early
 
     @property
     def full_rank(self) -> int:
@@ -214,21 +352,33 @@ def pose_scale(num: NumericKCM, delta) -> np.ndarray:
 
 
 def solve_all(num: NumericKCM, delta: np.ndarray, fixed: Dict[int, float], starts: int = 48,
-              seed: int = 0) -> List[np.ndarray]:
-    """Every distinct solution reached from `starts` seeded random starts (sorted)."""
+              seed: int = 0, work: Optional[Work] = None,
+              extra: Sequence[np.ndarray] = ()) -> List[np.ndarray]:
+    """Every distinct solution reached from the `extra` starts and `starts` seeded random
+    starts (sorted); fewer when `work` runs out (then `work.stopped`)."""
     free = np.ones(num.p, dtype=bool)
     for i in fixed:
         free[i] = False
     tol = solve_tolerance(num, delta)
     mask = angle_mask(num)
     found = []
-    for u0 in random_starts(num, delta, fixed, starts, seed):
-        u, res, ok = newton(num, u0, delta, free, tol=tol)
+    firsts = []
+    for u in extra:
+        u = np.array(u, dtype=float)
+        for i, v in fixed.items():
+            u[i] = v
+        firsts.append(u)
+    for k, u0 in enumerate(firsts + random_starts(num, delta, fixed, starts, seed)):
+        # The extra starts are tried even out of time: they are solutions found already,
+        # and Newton returns on them before it asks the budget.
+        if work is not None and k >= len(firsts) and work.stop():
+            break
+        u, res, ok = newton(num, u0, delta, free, tol=tol, work=work)
         if ok:
             if num.relative_sigma_min(u, delta) < 1e-5:
                 # Newton converges only to ~√ε of a singular (double) solution: refine it
                 # as a singular point, so its rank is read right and its copies merge.
-                v = singular_point(num, u, delta, free=free)
+                v = singular_point(num, u, delta, free=free, work=work)
                 if v is not None and np.max(np.abs(pose_difference(v, u, mask))) < 1e-4:
                     u = v
             found.append(wrap_pose(u, mask))
@@ -237,17 +387,28 @@ def solve_all(num: NumericKCM, delta: np.ndarray, fixed: Dict[int, float], start
 
 
 def default_inputs(num: NumericKCM, delta: np.ndarray, seed: int = 0,
-                   starts: int = 24) -> Tuple[Dict[str, float], int]:
+                   starts: int = 24, work: Optional[Work] = None) -> Tuple[Dict[str, float], int]:
     """Choose inputs (pose parameters to hold) and values at which the design assembles.
 
     Returns ({name: value}, dof). The θ of links jointed to the base by an R joint (cranks)
     are preferred, then the other angles, then translations; a parameter is taken when the
     remaining columns of JF keep its rank at a configuration found with nothing held.
     """
-    sols = solve_all(num, delta, {}, starts=starts, seed=seed)
+    values, dof, _ = _default_inputs(num, delta, seed, starts, work)
+    return values, dof
+
+
+def _default_inputs(num, delta, seed=0, starts=24, work=None):
+    """`default_inputs`, and the configuration it found (a start for the held solve)."""
+    sols = solve_all(num, delta, {}, starts=starts, seed=seed, work=work)
     if not sols:
+        if work is not None and work.stopped:
+            raise OutOfTime("the time budget ran out before the design was assembled "
+                            "(no solution of F = 0 found yet)")
+        over = (f" (c = {num.c} equations > p = {num.p} pose parameters: over-constrained, "
+                "it assembles only for special designs)") if num.c > num.p else ""
         raise AssemblyError("the design does not assemble: no real solution of F = 0 found "
-                            f"from {starts} starts")
+                            f"from {starts} starts{over}")
     # The most regular configuration found, so that the choice of inputs is generic.
     u = max(sols, key=lambda v: (num.relative_sigma_min(v, delta), -len(sols)))
     J = num.J(u, delta)
@@ -277,26 +438,27 @@ def default_inputs(num: NumericKCM, delta: np.ndarray, seed: int = 0,
     values = {}
     for i in sorted(chosen):
         values[names[i]] = float(wrap(u[i])) if names[i].startswith("theta_") else float(u[i])
-    # Round to readable values when the design still assembles there.
+    # Round to readable values when the design still assembles there (from u first: a
+    # mechanism with many links is rarely assembled from random starts).
     rounded = {k: round(v, 2) for k, v in values.items()}
     idx = {names.index(k): v for k, v in rounded.items()}
-    if solve_all(num, delta, idx, starts=8, seed=seed):
+    near = solve_all(num, delta, idx, starts=8, seed=seed, work=work, extra=[u])
+    if near:
         values = rounded
-    return values, dof
-
-
-class AssemblyError(ValueError):
-    """The request cannot be met (unknown input name, no assembly, wrong number of inputs)."""
+        return values, dof, near
+    return values, dof, [u]
 
 
 def assemble(num: NumericKCM, design: Optional[Dict] = None,
              inputs: Optional[Dict[str, float]] = None, starts: int = 64,
-             seed: int = 0) -> Assembly:
+             seed: int = 0, deadline: Optional[float] = None) -> Assembly:
     """Assembly modes of the design (file values overridden by `design`).
 
     `inputs` maps pose parameter names to the values held fixed; by default the inputs are
     chosen by `default_inputs`. Solutions are found by Newton from `starts` seeded random
-    starts, deduplicated modulo 2π on the angles, and sorted.
+    starts, deduplicated modulo 2π on the angles, and sorted. Past the `time.monotonic()`
+    `deadline` no new start is tried: the result has `complete=False` (or `OutOfTime` is
+    raised when nothing at all was found).
 
     >>> from kcm_cli.loader import load_mechanism                      # doctest: +SKIP
     >>> from kcm_cli.kcm import compile_kcm                            # doctest: +SKIP
@@ -305,10 +467,18 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
     2
     """
     delta = num.design_vector(design)
+    why = nothing_to_compute(num, "assemble")
+    if why:
+        raise AssemblyError(why)
+    bad = design_problems(num.kcm.mechanism, delta)
+    if bad:
+        raise AssemblyError("; ".join(bad))
+    work = Work(deadline)
     names = [s.name for s in num.pose]
     notes: List[str] = []
+    found: List[np.ndarray] = []
     if inputs is None:
-        inputs, dof = default_inputs(num, delta, seed=seed)
+        inputs, dof, found = _default_inputs(num, delta, seed=seed, work=work)
     else:
         unknown = sorted(set(inputs) - set(names))
         if unknown:
@@ -316,7 +486,10 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
                                 + "; expected some of " + ", ".join(names))
         dof = None
     fixed = {names.index(k): float(v) for k, v in inputs.items()}
-    sols = solve_all(num, delta, fixed, starts=starts, seed=seed)
+    sols = solve_all(num, delta, fixed, starts=starts, seed=seed, work=work, extra=found)
+    if work.stopped:
+        notes.append("the time budget ran out: not every start was tried, modes may be "
+                     "missing")
     modes = []
     for u in sols:
         modes.append(AssemblyMode(pose_dict(num, u), _residual(num, u, delta),
@@ -329,7 +502,8 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
                          "isolated")
     design_out = {p.name: float(v) for p, v in zip(num.kcm.mechanism.parameters, delta)}
     return Assembly(num.kcm.mechanism.name, design_out, dict(inputs), tuple(modes), num.c,
-                    num.p, dof if dof is not None else num.p - num.c, starts, tuple(notes))
+                    num.p, dof if dof is not None else num.p - num.c, starts, tuple(notes),
+                    not work.stopped)
 
 
 def _dof(num, delta, sols) -> Optional[int]:
@@ -343,8 +517,8 @@ def _dof(num, delta, sols) -> Optional[int]:
 
 
 def singular_point(num: NumericKCM, u0: np.ndarray, delta: np.ndarray,
-                   tol: float = 1e-10, free: Optional[np.ndarray] = None
-                   ) -> Optional[np.ndarray]:
+                   tol: float = 1e-10, free: Optional[np.ndarray] = None,
+                   work: Optional[Work] = None) -> Optional[np.ndarray]:
     """A configuration near u0 with F = 0 and λᵀJF = 0 for some unit λ (a self-stress).
 
     Least squares on (u, λ) for F(u) = 0, JF(u)ᵀλ = 0, λ·λ0 = 1 (λ0 the left singular vector
@@ -372,9 +546,11 @@ def singular_point(num: NumericKCM, u0: np.ndarray, delta: np.ndarray,
     z0 = np.concatenate([base[free] / scale[free], lam0])
     sol = least_squares(fun, z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
                         max_nfev=200 * (c + p))
+    if work is not None:
+        work.spend(int(sol.nfev))  # one JF each, like a Newton iteration
     u = base.copy()
     u[free] = sol.x[:nf] * scale[free]
-    u, res, ok = newton(num, u, delta, free, tol=solve_tolerance(num, delta))
+    u, res, ok = newton(num, u, delta, free, tol=solve_tolerance(num, delta), work=work)
     if not ok or res > tol:
         return None
     if num.relative_sigma_min(u, delta) > 1e-7:
@@ -419,6 +595,7 @@ class CSpace:
     singular_points: Tuple[Dict[str, float], ...] = ()
     step: float = 0.05
     notes: Tuple[str, ...] = field(default=())
+    complete: bool = True  # False when the work budget or the deadline cut the trace short
 
     @property
     def n_components(self) -> int:
@@ -443,12 +620,14 @@ def _tangent(Jv: np.ndarray, prev: Optional[np.ndarray]) -> np.ndarray:
 
 
 def trace_curve(num: NumericKCM, u0: np.ndarray, delta: np.ndarray, step: float = 0.05,
-                max_points: int = 20000, direction: float = 1.0) -> Curve:
+                max_points: int = 20000, direction: float = 1.0,
+                work: Optional[Work] = None) -> Curve:
     """Pseudo-arclength continuation of C_δ from u0 (on F = 0) until the curve closes.
 
     Works in scaled coordinates v = u / s (s = 1 rad for angles, the design's length scale
     for translations), predictor along the tangent (the null vector of JF), corrector by
     minimum-norm Newton; the step halves when the corrector fails or turns too sharply.
+    Stops, open, when `work` runs out.
     """
     scale = pose_scale(num, delta)
     mask = angle_mask(num)
@@ -467,8 +646,10 @@ def trace_curve(num: NumericKCM, u0: np.ndarray, delta: np.ndarray, step: float 
     travelled = 0.0
     closed = False
     while len(pts) < max_points:
+        if work is not None and work.stop():
+            break
         pred = u + h * t * scale
-        cand, res, ok = newton(num, pred, delta, free, tol=tol, maxit=12)
+        cand, res, ok = newton(num, pred, delta, free, tol=tol, maxit=12, work=work)
         if ok:
             moved = np.linalg.norm((cand - u) / scale)
             off = np.linalg.norm((cand - pred) / scale)
@@ -500,56 +681,133 @@ def _near(points: np.ndarray, q: np.ndarray, mask, scale, tol) -> bool:
 
 
 def _curves_meet(a: np.ndarray, b: np.ndarray, mask, scale, tol) -> bool:
-    for q in b:
-        if _near(a, q, mask, scale, tol):
-            return True
-    return False
+    return bool(_meeting_pairs([a, b], mask, scale, tol))
+
+
+def _embed(points: np.ndarray, mask, scale) -> np.ndarray:
+    """Angles as (cos, sin), translations scaled: Euclidean distances there are at most the
+    wrapped, scaled distances of `pose_difference` (a chord is shorter than its arc)."""
+    P = np.asarray(points, float)
+    return np.hstack([np.cos(P[:, mask]), np.sin(P[:, mask]), P[:, ~mask] / scale[~mask]])
+
+
+def _meeting_pairs(curves: Sequence[np.ndarray], mask, scale, tol) -> set:
+    """{(i, j)}, i < j: the curves that come within `tol` of each other (scaled, angles
+    modulo 2π). A k-d tree over all points proposes pairs, the exact distance decides:
+    linear in the number of points where comparing every point with every other is not."""
+    from scipy.spatial import cKDTree
+
+    if len(curves) < 2:
+        return set()
+    owner = np.concatenate([np.full(len(c), k) for k, c in enumerate(curves)])
+    allp = np.vstack(curves)
+    tree = cKDTree(_embed(allp, mask, scale))
+    pairs = tree.query_pairs(tol, output_type="ndarray")
+    if len(pairs) == 0:
+        return set()
+    pairs = pairs[owner[pairs[:, 0]] != owner[pairs[:, 1]]]
+    if len(pairs) == 0:
+        return set()
+    d = pose_difference(allp[pairs[:, 0]], allp[pairs[:, 1]], mask) / scale
+    close = pairs[np.linalg.norm(d, axis=1) < tol]
+    out = set()
+    for a, b in close:
+        i, j = int(owner[a]), int(owner[b])
+        out.add((min(i, j), max(i, j)))
+    return out
 
 
 def cspace_seeds(num: NumericKCM, delta: np.ndarray, n_values: int = 24, starts: int = 6,
-                 seed: int = 0) -> List[np.ndarray]:
+                 seed: int = 0, work: Optional[Work] = None,
+                 limit: Optional[float] = None) -> List[np.ndarray]:
     """Points of C_δ to trace from: every angle held in turn at n_values values, plus free
-    starts (so that a component on which all angles are constant is not missed)."""
+    starts (so that a component on which all angles are constant is not missed). Stops
+    when `work` runs out or has spent `limit` iterations (the seeding's share)."""
     names = [s.name for s in num.pose]
     mask = angle_mask(num)
     seeds: List[np.ndarray] = []
     values = -math.pi + TWO_PI * (np.arange(n_values) + 0.5) / n_values
+
+    def out():
+        return work is not None and work.stop(limit)
+
     for i, n in enumerate(names):
         if not mask[i]:
             continue
         for k, v in enumerate(values):
+            if out():
+                return seeds
             seeds.extend(solve_all(num, delta, {i: float(v)}, starts=starts,
-                                   seed=seed + 1000 * i + k))
-    seeds.extend(solve_all(num, delta, {}, starts=4 * n_values, seed=seed + 7))
+                                   seed=seed + 1000 * i + k, work=work))
+    if not out():
+        seeds.extend(solve_all(num, delta, {}, starts=4 * n_values, seed=seed + 7, work=work))
     return seeds
 
 
+def one_dof_problem(p: int, c: int) -> Optional[str]:
+    """Why a mechanism with p pose parameters and c equations has no curve to trace (its
+    mobility μ = p − c is not 1); None when μ = 1. From the counts alone, before any work."""
+    mu = p - c
+    if p == 0:
+        return "no pose parameters (the base is the only link): nothing to trace"
+    if mu == 1:
+        return None
+    if mu == 0:
+        return (f"μ = p − c = 0 (p = {p}, c = {c}): a structure, the C-space is a set of "
+                "points, nothing to trace")
+    if mu < 0:
+        return (f"μ = p − c = {mu} (c = {c} equations > p = {p} pose parameters): "
+                "over-constrained, the C-space is generically empty or a set of points; "
+                "the C-space is traced for 1-dof mechanisms (μ = 1)")
+    return (f"μ = p − c = {mu}: the C-space has dimension {mu}; it is traced as curves "
+            "for 1-dof mechanisms (μ = 1) only")
+
+
 def trace_cspace(num: NumericKCM, design: Optional[Dict] = None, step: float = 0.05,
-                 n_values: int = 24, seed: int = 0, singular: bool = True) -> CSpace:
+                 n_values: int = 24, seed: int = 0, singular: bool = True,
+                 deadline: Optional[float] = None,
+                 max_work: Optional[float] = None) -> CSpace:
     """Trace every curve of C_δ reachable from the seeds; count connected components.
 
     A seed lying on an already traced curve is skipped; curves that come within 1.2 steps of
     each other (they meet at a singular point, where branches cross) are merged. So two
     components closer than about one step (0.05 rad by default) count as one: the count is
     exact away from that band around a Grashof-type condition.
+
+    The work is bounded: at most `max_work` Newton iterations (default `trace_work`, scaled
+    by the size of JF; at most 40 % of it on seeding) and nothing new after the
+    `time.monotonic()` `deadline`. A trace cut short has `complete=False` and says so in
+    its notes: what was traced is kept.
     """
     delta = num.design_vector(design)
-    if num.p - num.c != 1:
-        raise NotOneDof(f"the C-space is traced for 1-dof mechanisms; this one has "
-                        f"μ = p − c = {num.p - num.c}")
+    why = one_dof_problem(num.p, num.c)
+    if why:
+        raise NotOneDof(why)
+    bad = design_problems(num.kcm.mechanism, delta)
+    if bad:
+        raise AssemblyError("; ".join(bad))
+    work = Work(deadline, trace_work(num) if max_work is None else max_work)
     mask = angle_mask(num)
     scale = pose_scale(num, delta)
-    seeds = cspace_seeds(num, delta, n_values=n_values, seed=seed)
+    seed_share = None if work.iterations is None else 0.4 * work.iterations
+    seeds = cspace_seeds(num, delta, n_values=n_values, seed=seed, work=work,
+                         limit=seed_share)
+    cut: List[str] = []  # what each phase left undone
+    if work.stopped:
+        cut.append("seeding stopped early (components may be missing)")
+    work.stopped = False  # each phase says for itself what it left undone
     curves: List[Curve] = []
     allpts = np.zeros((0, num.p))
     for s in seeds:
+        if work.stop():
+            break
         if _near(allpts, s, mask, scale, 1.0 * step):
             continue
-        c = trace_curve(num, s, delta, step=step)
+        c = trace_curve(num, s, delta, step=step, work=work)
         if not c.closed:
             # Trace the other way too, and join: the curve ran into something it could not
             # pass (in practice only at a singular point it approached head-on).
-            back = trace_curve(num, s, delta, step=step, direction=-1.0)
+            back = trace_curve(num, s, delta, step=step, direction=-1.0, work=work)
             pts = np.vstack([back.points[::-1], c.points[1:]])
             c = Curve(pts, False, np.concatenate([back.sigma[::-1], c.sigma[1:]]),
                       max(c.residual, back.residual))
@@ -564,26 +822,43 @@ def trace_cspace(num: NumericKCM, design: Optional[Dict] = None, step: float = 0
             i = parent[i]
         return i
 
-    for i in range(len(curves)):
-        for j in range(i + 1, len(curves)):
-            if find(i) != find(j) and _curves_meet(curves[i].points, curves[j].points, mask,
-                                                   scale, 1.2 * step):
-                parent[find(j)] = find(i)
+    if work.stopped:
+        cut.append(f"tracing stopped after {len(curves)} curve(s) (curves may be "
+                   "unfinished, components missing)")
+    work.stopped = False
+    for i, j in sorted(_meeting_pairs([c.points for c in curves], mask, scale, 1.2 * step)):
+        if find(i) != find(j):
+            parent[find(j)] = find(i)
     groups: Dict[int, List[int]] = {}
     for i in range(len(curves)):
         groups.setdefault(find(i), []).append(i)
     components = tuple(sorted(tuple(g) for g in groups.values()))
-    sing = _singular_points(num, delta, curves) if singular else ()
+    sing = _singular_points(num, delta, curves, work=work) if singular else ()
+    if work.stopped:
+        cut.append("not every singular point candidate was refined")
+    notes = (_budget_note(work, num.p, cut),) if cut else ()
     design_out = {p.name: float(v) for p, v in zip(num.kcm.mechanism.parameters, delta)}
     return CSpace(tuple(s.name for s in num.pose), design_out, tuple(curves), components,
-                  sing, step)
+                  sing, step, notes, not cut)
 
 
-def _singular_points(num, delta, curves, threshold: float = 0.05) -> Tuple[Dict[str, float], ...]:
-    """Refine local minima of σ_min along the curves into exact singular configurations."""
+def _budget_note(work: Work, p: int, cut: Sequence[str]) -> str:
+    if work.out_of_time:
+        head = "the time budget ran out"
+    else:
+        head = (f"the work budget ran out ({work.iterations:.0f} Newton iterations for "
+                f"p = {p} pose parameters)")
+    return f"{head}: " + "; ".join(cut)
+
+
+def _singular_points(num, delta, curves, threshold: float = 0.05,
+                     work: Optional[Work] = None) -> Tuple[Dict[str, float], ...]:
+    """Refine local minima of σ_min along the curves into exact singular configurations,
+    the smallest first (so that a budget running out leaves the likeliest ones done)."""
     mask = angle_mask(num)
     scale = pose_scale(num, delta)
     found: List[np.ndarray] = []
+    cands = []
     for c in curves:
         s = c.sigma
         n = len(s)
@@ -593,9 +868,13 @@ def _singular_points(num, delta, curves, threshold: float = 0.05) -> Tuple[Dict[
             left, right = s[(k - 1) % n], s[(k + 1) % n]
             if not (s[k] <= left and s[k] <= right):
                 continue
-            u = singular_point(num, c.points[k], delta)
-            if u is not None:
-                found.append(u)
+            cands.append((float(s[k]), len(cands), c.points[k]))
+    for _, _, point in sorted(cands, key=lambda t: (t[0], t[1])):
+        if work is not None and work.stop():
+            break
+        u = singular_point(num, point, delta, work=work)
+        if u is not None:
+            found.append(u)
     pts = dedupe(found, mask, scale, tol=1e-5)
     pts = sorted(pts, key=lambda u: tuple(np.round(u, 9)))
     return tuple(pose_dict(num, u) for u in pts)
@@ -612,12 +891,12 @@ def assembly_json(a: Assembly) -> dict:
             "modes": [{"pose": m.pose, "rank": m.rank, "corank": a.rows - m.rank,
                        "singular": m.rank < a.rows, "sigma_min": m.sigma_min,
                        "residual": m.residual} for m in a.modes],
-            "notes": list(a.notes)}
+            "notes": list(a.notes), "complete": a.complete}
 
 
 def assembly_text(a: Assembly) -> str:
-    held = ", ".join(f"{k}={v:.6g}" for k, v in a.inputs.items())
-    design = ", ".join(f"{k}={v:.6g}" for k, v in a.design.items())
+    held = ", ".join(f"{k}={v:.6g}" for k, v in a.inputs.items()) or "none"
+    design = ", ".join(f"{k}={v:.6g}" for k, v in a.design.items()) or "(no parameters)"
     lines = [f"{a.mechanism}: design {design}",
              f"inputs held: {held}  ({a.dof} degree(s) of freedom)",
              f"{len(a.modes)} assembly mode(s) from {a.starts} starts; JF is {a.rows} x "

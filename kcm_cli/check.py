@@ -50,6 +50,7 @@ class ConditionCheck:
     on: bool
     nearest: Optional[Nearest]  # None when no real singular design was found for it
     note: str = ""
+    complete: bool = True  # False when the deadline cut its search short
 
 
 @dataclass(frozen=True)
@@ -167,8 +168,10 @@ def _slsqp(fns: Sequence[_Fn], start: np.ndarray, space: _Space) -> Optional[np.
     return y if y is not None else None
 
 
-def _nearest_on(fns: Sequence[_Fn], space: _Space) -> Optional[np.ndarray]:
-    """The point of {all g_i = 0} nearest to δ0 (None if no real point was reached)."""
+def _nearest_on(fns: Sequence[_Fn], space: _Space,
+                deadline: Optional[float] = None) -> Optional[np.ndarray]:
+    """The point of {all g_i = 0} nearest to δ0 (None if no real point was reached); past
+    the deadline no further start is tried (the first one always is)."""
     best = None
     starts = [space.x0]
     # A few deterministic perturbations guard against a projection that lands on a far
@@ -178,7 +181,9 @@ def _nearest_on(fns: Sequence[_Fn], space: _Space) -> Optional[np.ndarray]:
     if any(not _is_linear(f) for f in fns):
         starts += [space.clip(space.x0 + 0.05 * size * rng.standard_normal(len(space.x0)))
                    for _ in range(3)]
-    for s in starts:
+    for k, s in enumerate(starts):
+        if k and _late(deadline):
+            break
         p = _project(fns, s, space)
         cands = [p] if p is not None else []
         q = _slsqp(fns, p if p is not None else s, space)
@@ -205,9 +210,14 @@ def _first_order(f: _Fn, x0) -> float:
     return abs(g) / n if n > 0 else math.inf
 
 
-def _check_factors(cond: Condition, space: _Space, by_name) -> ConditionCheck:
+def _check_factors(cond: Condition, space: _Space, by_name,
+                   deadline: Optional[float] = None) -> ConditionCheck:
     best: Optional[Nearest] = None
-    for g in cond.factors:
+    done = True
+    for k, g in enumerate(cond.factors):
+        if k and _late(deadline):
+            done = False
+            break
         expr = canonical(g, by_name)
         f = _Fn(expr, space.params)
         val = f(space.x0)
@@ -215,7 +225,7 @@ def _check_factors(cond: Condition, space: _Space, by_name) -> ConditionCheck:
         if val == 0:
             x = space.x0.copy()
         else:
-            x = _nearest_on([f], space)
+            x = _nearest_on([f], space, deadline)
         if x is None:
             continue
         d = float(np.linalg.norm(x - space.x0))
@@ -223,22 +233,34 @@ def _check_factors(cond: Condition, space: _Space, by_name) -> ConditionCheck:
         if best is None or cand.distance < best.distance:
             best = cand
     on = best is not None and best.distance <= space.tol
-    return ConditionCheck(cond.id, cond.corank, "factors", on, best,
-                          "" if best else "no real design on any factor was reached")
+    if not done:
+        note = (f"partly checked: the time budget ran out after {k} of {len(cond.factors)} "
+                "factors")
+    else:
+        note = "" if best else "no real design on any factor was reached"
+    return ConditionCheck(cond.id, cond.corank, "factors", on, best, note, done)
 
 
 def _check_all_of(cond: Condition, space: _Space, by_name, top: int = 2,
-                  max_combos: int = 64) -> ConditionCheck:
+                  max_combos: int = 64, deadline: Optional[float] = None) -> ConditionCheck:
     # Each simultaneous equation may be a product; the set is the union over choices of one
     # factor per equation. Try the factors nearest to first order.
     choices = []
+    done = True
     for e in cond.all_of:
+        if _late(deadline):
+            done = False
+            break
         fs = [_Fn(canonical(a, by_name), space.params) for a in split_factors(e)]
         fs.sort(key=lambda f: _first_order(f, space.x0))
         choices.append(fs[:top])
     best: Optional[Nearest] = None
-    for combo in itertools.islice(itertools.product(*choices), max_combos):
-        x = _nearest_on(list(combo), space)
+    combos = itertools.islice(itertools.product(*choices), max_combos) if done else ()
+    for k, combo in enumerate(combos):
+        if k and _late(deadline):
+            done = False
+            break
+        x = _nearest_on(list(combo), space, deadline)
         if x is None:
             continue
         d = float(np.linalg.norm(x - space.x0))
@@ -246,8 +268,11 @@ def _check_all_of(cond: Condition, space: _Space, by_name, top: int = 2,
             text = "; ".join(str(f.expr) for f in combo)
             best = Nearest(cond.id, text, d, space.as_dict(x))
     on = best is not None and best.distance <= space.tol
-    return ConditionCheck(cond.id, cond.corank, "all_of", on, best,
-                          "" if best else "no real design on the simultaneous set was reached")
+    if not done:
+        note = "partly checked: the time budget ran out"
+    else:
+        note = "" if best else "no real design on the simultaneous set was reached"
+    return ConditionCheck(cond.id, cond.corank, "all_of", on, best, note, done)
 
 
 def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
@@ -255,18 +280,38 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
     from scipy.optimize import least_squares, minimize
 
     sysm = cond.system
+    if _late(deadline):
+        return ConditionCheck(cond.id, cond.corank, "system", False, None,
+                              "not checked: the time budget ran out", False)
     eqs = [canonical(e, by_name) for e in sysm.equations]
     unknowns = [canonical(u, by_name) for u in sysm.unknowns]
     n, m = len(space.params), len(unknowns)
     allv = list(space.params) + list(unknowns)
     E = sympy.lambdify([allv], eqs, modules="numpy")
-    DE = sympy.lambdify([allv], sympy.Matrix(eqs).jacobian(allv), modules="numpy")
+    # The Jacobian entry by entry where a variable occurs: a big system (hundreds of
+    # equations, each in a few unknowns) is sparse, and its dense symbolic Jacobian alone
+    # would take longer than any time budget.
+    col = {v: k for k, v in enumerate(allv)}
+    where, entries = [], []
+    for i, e in enumerate(eqs):
+        for v in sorted(e.free_symbols & set(col), key=col.get):
+            where.append((i, col[v]))
+            entries.append(sympy.diff(e, v))
+        if _late(deadline):
+            return ConditionCheck(cond.id, cond.corank, "system", False, None,
+                                  "not checked: the time budget ran out", False)
+    DE = sympy.lambdify([allv], entries, modules="numpy")
+    rows = np.array([w[0] for w in where], dtype=int)
+    cols = np.array([w[1] for w in where], dtype=int)
 
     def res(z):
         return np.array(E(z), dtype=float).reshape(len(eqs))
 
     def jac(z):
-        return np.array(DE(z), dtype=float).reshape(len(eqs), n + m)
+        out = np.zeros((len(eqs), n + m))
+        if entries:
+            out[rows, cols] = np.array(DE(z), dtype=float).reshape(len(entries))
+        return out
 
     rng = np.random.default_rng(0)
     L = max(1.0, float(np.median(np.abs(space.x0[space.x0 != 0]))) if np.any(space.x0) else 1.0)
@@ -278,8 +323,10 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
     z_starts += [L * rng.standard_normal(m) for _ in range(starts)]
     # 1. Is δ0 itself on the condition? Fit the unknowns with δ held at δ0.
     best_z, best_r = None, math.inf
+    done = True
     for z0 in z_starts:
         if _late(deadline):
+            done = False
             break
         def r_at(z):
             return res(np.concatenate([space.x0, z]))
@@ -312,6 +359,7 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
     best: Optional[Nearest] = None
     for s in starts_dz:
         if _late(deadline):
+            done = False
             break
         sol = minimize(lambda z: float((z[:n] - x0) @ (z[:n] - x0)), s,
                        jac=lambda z: np.concatenate([2 * (z[:n] - x0), np.zeros(m)]),
@@ -325,8 +373,11 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
         if best is None or d < best.distance:
             best = Nearest(cond.id, "; ".join(map(str, eqs)), d, space.as_dict(z[:n]))
     on = best is not None and best.distance <= space.tol
-    return ConditionCheck(cond.id, cond.corank, "system", on, best,
-                          "" if best else "no real solution of the system was reached")
+    if not done:
+        note = "partly checked: the time budget ran out"
+    else:
+        note = "" if best else "no real solution of the system was reached"
+    return ConditionCheck(cond.id, cond.corank, "system", on, best, note, done)
 
 
 def _late(deadline: Optional[float]) -> bool:
@@ -363,17 +414,18 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
         if _late(deadline):
             # Out of time (`time.monotonic()` deadline): say so instead of going on.
             checks.append(ConditionCheck(cond.id, cond.corank, "none", False, None,
-                                         "not checked: the time budget ran out"))
+                                         "not checked: the time budget ran out", False))
             complete = False
         elif cond.factors:
-            checks.append(_check_factors(cond, space, by_name))
+            checks.append(_check_factors(cond, space, by_name, deadline=deadline))
         elif cond.all_of:
-            checks.append(_check_all_of(cond, space, by_name))
+            checks.append(_check_all_of(cond, space, by_name, deadline=deadline))
         elif cond.system is not None:
             checks.append(_check_system(cond, space, by_name, deadline=deadline))
         else:
             checks.append(ConditionCheck(cond.id, cond.corank, "none", False, None,
                                          "the condition has no equations to evaluate"))
+    complete = complete and all(c.complete for c in checks)
     reached = [c for c in checks if c.nearest is not None]
     # Nearest overall; on ties the lower corank (the corank-2 sets lie inside corank 1).
     reached.sort(key=lambda c: (c.nearest.distance, c.corank, c.id))
@@ -408,7 +460,8 @@ def result_json(r: CheckResult, min_margin: Optional[float] = None) -> dict:
     obj["mechanism"] = r.mechanism
     obj["complete"] = r.complete
     obj["conditions"] = [{"id": c.id, "corank": c.corank, "kind": c.kind, "on": c.on,
-                          "nearest": near(c.nearest), **({"note": c.note} if c.note else {})}
+                          "nearest": near(c.nearest), **({"note": c.note} if c.note else {}),
+                          **({} if c.complete else {"complete": False})}
                          for c in r.conditions]
     return obj
 
@@ -422,7 +475,7 @@ def _short(text: str, limit: int = 110) -> str:
 
 
 def _fmt_design(d: Dict[str, float]) -> str:
-    return ", ".join(f"{k}={v:.6g}" for k, v in d.items())
+    return ", ".join(f"{k}={v:.6g}" for k, v in d.items()) or "(no parameters)"
 
 
 def result_text(r: CheckResult, min_margin: float = 0.0) -> str:
@@ -433,10 +486,11 @@ def result_text(r: CheckResult, min_margin: float = 0.0) -> str:
         for c in on:
             lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0)")
     elif r.nearest is None:
-        lines.append("regular: no condition has a real singular design within reach")
+        lines.append(("regular" if r.complete else "regular as far as checked")
+                     + ": no condition has a real singular design within reach")
     else:
-        verdict = "regular" if r.passes(min_margin) else \
-            f"TOO CLOSE (margin below --min-margin {min_margin:g})"
+        verdict = ("regular" if r.complete else "regular as far as checked") \
+            if r.passes(min_margin) else f"TOO CLOSE (margin below --min-margin {min_margin:g})"
         lines.append(f"{verdict}: margin {r.margin:.6g} to {r.nearest.id}")
     if r.nearest is not None and not on:
         n = r.nearest
@@ -454,7 +508,8 @@ def result_text(r: CheckResult, min_margin: float = 0.0) -> str:
             what = f"system of {what.count(';') + 1} equation(s)"
         lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_short(what)}]")
     if not r.complete:
-        lines.append("note: the analysis ran out of time; conditions may be missing")
+        lines.append("note: the time budget ran out; conditions may be missing or not fully "
+                     "checked")
     for note in r.notes:
         lines.append(f"note: {note}")
     return "\n".join(lines)

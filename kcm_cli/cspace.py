@@ -12,7 +12,7 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .assembly import CSpace, NotOneDof, trace_cspace
+from .assembly import CSpace, NotOneDof, one_dof_problem, trace_cspace
 from .draw import COLOURS, DEFAULT_SIZE, output_kind, pyplot_free_figure, save_figure
 from .kcm import KCM, compile_kcm
 from .model import Mechanism
@@ -28,6 +28,11 @@ class Sweep:
     components: Tuple[int, ...]
     singular: Tuple[int, ...]  # how many singular points were found on each C-space
     spaces: Tuple[CSpace, ...]
+    requested: int = 0  # N of --sweep; fewer values when the time budget ran out
+
+    @property
+    def complete(self) -> bool:
+        return len(self.spaces) >= self.requested and all(s.complete for s in self.spaces)
 
 
 def parse_sweep(text: str) -> Tuple[str, float, float, int]:
@@ -120,29 +125,53 @@ def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = No
     ax.set_xlabel(axes[0], fontsize=fontsize)
     ax.set_ylabel(axes[1], fontsize=fontsize)
     ax.grid(True, alpha=0.3)
+    if not cs.curves:
+        ax.text(0.5, 0.5, "empty: no configuration found", transform=ax.transAxes,
+                ha="center", va="center", fontsize=fontsize + 2, color="dimgray")
     if title:
         ax.set_title(title, fontsize=fontsize + 1)
-    if legend:
+    if legend and (cs.curves or cs.singular_points):
         ax.legend(loc="upper right", fontsize=fontsize - 1, framealpha=0.8)
+
+
+def refuse_not_one_dof(mech: Mechanism) -> None:
+    """NotOneDof at once, from the counts of the file (p = 3k, c = 2t), when μ ≠ 1: before
+    any compiling or tracing."""
+    why = one_dof_problem(3 * len(mech.mobile_links), 2 * len(mech.joints))
+    if why:
+        raise NotOneDof(why)
+
+
+def _components_text(cs: CSpace) -> str:
+    if not cs.curves:
+        return "empty" if cs.complete else "nothing traced yet"
+    return f"{cs.n_components}{'' if cs.complete else '+'} component(s)"
 
 
 def plot_cspace(mech: Mechanism, path: str, design: Optional[Dict] = None,
                 axes: Optional[Sequence[str]] = None, size: Tuple[int, int] = DEFAULT_SIZE,
-                kcm: Optional[KCM] = None, step: float = 0.05) -> Tuple[CSpace, Tuple[str, str]]:
-    """Trace C_δ and draw it into `path` (.png/.svg); returns the C-space and the axes."""
+                kcm: Optional[KCM] = None, step: float = 0.05,
+                deadline: Optional[float] = None) -> Tuple[CSpace, Tuple[str, str]]:
+    """Trace C_δ and draw it into `path` (.png/.svg); returns the C-space and the axes.
+
+    Refuses (NotOneDof) a mechanism whose mobility is not 1 before any work; the trace is
+    bounded by its work budget and the `time.monotonic()` `deadline` (see `trace_cspace`):
+    a trace cut short is drawn as far as it went, with `complete=False`."""
     output_kind(path)
+    refuse_not_one_dof(mech)
     kcm = kcm or compile_kcm(mech)
     num = NumericKCM(kcm)
     if axes is not None:
         check_axes(kcm.pose.names, axes)
-    cs = trace_cspace(num, design, step=step)
+    cs = trace_cspace(num, design, step=step, deadline=deadline)
     axes = tuple(axes) if axes is not None else default_axes(cs)
     fig = pyplot_free_figure(size)
     ax = fig.add_axes([0.1, 0.1, 0.86, 0.8])
     sing = f", {len(cs.singular_points)} singular point(s)" if cs.singular_points else ""
     design_txt = ", ".join(f"{k}={v:g}" for k, v in cs.design.items())
-    _plot_space(ax, cs, axes, title=f"{mech.name}: C-space, {cs.n_components} component(s)"
-                                    f"{sing}\n{design_txt}")
+    cut = " (incomplete: budget ran out)" if not cs.complete else ""
+    _plot_space(ax, cs, axes, title=f"{mech.name}: C-space, {_components_text(cs)}"
+                                    f"{sing}{cut}\n{design_txt}")
     save_figure(fig, path, size)
     return cs, axes
 
@@ -150,27 +179,37 @@ def plot_cspace(mech: Mechanism, path: str, design: Optional[Dict] = None,
 def sweep_cspace(mech: Mechanism, parameter: str, a: float, b: float, n: int,
                  path: Optional[str] = None, design: Optional[Dict] = None,
                  axes: Optional[Sequence[str]] = None, size: Tuple[int, int] = DEFAULT_SIZE,
-                 kcm: Optional[KCM] = None, step: float = 0.05) -> Sweep:
+                 kcm: Optional[KCM] = None, step: float = 0.05,
+                 deadline: Optional[float] = None) -> Sweep:
     """The C-space for n designs with `parameter` from a to b, and its component counts;
-    with `path`, a grid of small plots, one per design."""
-    kcm = kcm or compile_kcm(mech)
+    with `path`, a grid of small plots, one per design. Each design's trace has its own work
+    budget; past the `time.monotonic()` `deadline` no further design is traced (the sweep
+    then has fewer values than `requested`)."""
+    import time
+
     names = [p.name for p in mech.parameters]
     if parameter not in names:
         raise ValueError(f"--sweep: unknown design parameter '{parameter}'; expected one of "
                          + ", ".join(names))
     if path is not None:
         output_kind(path)
+    refuse_not_one_dof(mech)
+    kcm = kcm or compile_kcm(mech)
     num = NumericKCM(kcm)
     if axes is not None:
         check_axes(kcm.pose.names, axes)
     values = tuple(float(v) for v in np.linspace(a, b, n)) if n > 1 else (float(a),)
     spaces = []
     for v in values:
+        if spaces and deadline is not None and time.monotonic() > deadline:
+            break
         d = dict(design or {})
         d[parameter] = v
-        spaces.append(trace_cspace(num, d, step=step))
+        spaces.append(trace_cspace(num, d, step=step, deadline=deadline))
+    values = values[:len(spaces)]
     sw = Sweep(parameter, values, tuple(s.n_components for s in spaces),
-               tuple(len(s.singular_points) for s in spaces), tuple(spaces))
+               tuple(len(s.singular_points) for s in spaces), tuple(spaces), n)
+    n = len(spaces)
     if path is not None:
         first = next((s for s in spaces if s.curves), spaces[0])
         ax_names = tuple(axes) if axes is not None else default_axes(first)
@@ -182,15 +221,17 @@ def sweep_cspace(mech: Mechanism, parameter: str, a: float, b: float, n: int,
         for k, (v, cs) in enumerate(zip(values, spaces)):
             ax = fig.add_subplot(rows, cols, k + 1)
             sing = f", {len(cs.singular_points)} sing." if cs.singular_points else ""
+            comp = f"{cs.n_components}{'' if cs.complete else '+'} comp."
             _plot_space(ax, cs, ax_names, legend=False, fontsize=8,
-                        title=f"{parameter} = {v:g}: {cs.n_components} comp.{sing}")
+                        title=f"{parameter} = {v:g}: {comp}{sing}")
         fig.subplots_adjust(left=0.08, right=0.98, bottom=0.08, top=0.88, wspace=0.35,
                             hspace=0.6)
         save_figure(fig, path, size)
     return sw
 
 
-__all__ = ["Sweep", "parse_sweep", "plot_cspace", "sweep_cspace", "default_axes", "NotOneDof"]
+__all__ = ["Sweep", "parse_sweep", "plot_cspace", "sweep_cspace", "default_axes", "NotOneDof",
+           "refuse_not_one_dof"]
 
 
 # ---------------------------------------------------------------------------------------
@@ -203,17 +244,26 @@ def cspace_json(cs: CSpace, axes: Sequence[str], path: str) -> dict:
             "curves": [{"points": len(c.points), "closed": c.closed} for c in cs.curves],
             "component_curves": [list(c) for c in cs.components],
             "singular_points": list(cs.singular_points), "max_residual": cs.residual,
-            "step": cs.step}
+            "step": cs.step, "complete": cs.complete, "notes": list(cs.notes)}
 
 
 def cspace_text(cs: CSpace, axes: Sequence[str], path: str) -> str:
     design = ", ".join(f"{k}={v:.6g}" for k, v in cs.design.items())
-    lines = [f"design {design}",
-             f"C-space: {cs.n_components} connected component(s), "
-             f"{sum(len(c.points) for c in cs.curves)} points, max |F| = {cs.residual:.1e}"]
+    if not cs.curves and cs.complete:
+        lines = [f"design {design}",
+                 "C-space: empty: the design does not assemble (no real solution of F = 0 "
+                 "found)"]
+    else:
+        more = "" if cs.complete else " found so far"
+        lines = [f"design {design}",
+                 f"C-space: {cs.n_components} connected component(s){more}, "
+                 f"{sum(len(c.points) for c in cs.curves)} points, max |F| = "
+                 f"{cs.residual:.1e}"]
     for s in cs.singular_points:
         x, y = (0.0 if abs(s[a]) < 1e-12 else s[a] for a in axes)
         lines.append(f"singular point at {axes[0]}={x:.6g}, {axes[1]}={y:.6g}")
+    for note in cs.notes:
+        lines.append(f"note: {note}")
     lines.append(f"wrote {path} ({axes[0]} vs {axes[1]})")
     return "\n".join(lines)
 
@@ -221,18 +271,24 @@ def cspace_text(cs: CSpace, axes: Sequence[str], path: str) -> str:
 def sweep_json(sw: Sweep, path: Optional[str]) -> dict:
     return {"output": path, "parameter": sw.parameter, "values": list(sw.values),
             "components": list(sw.components), "singular_points": list(sw.singular),
-            "max_residual": max((s.residual for s in sw.spaces), default=0.0)}
+            "max_residual": max((s.residual for s in sw.spaces), default=0.0),
+            "complete": sw.complete,
+            "incomplete_values": [v for v, s in zip(sw.values, sw.spaces) if not s.complete]}
 
 
 def sweep_text(sw: Sweep, path: Optional[str]) -> str:
     lines = []
-    for v, n, s in zip(sw.values, sw.components, sw.singular):
+    for v, n, s, cs in zip(sw.values, sw.components, sw.singular, sw.spaces):
         sing = f", {s} singular point(s)" if s else ""
-        lines.append(f"{sw.parameter} = {v:<10.6g} {n} component(s){sing}")
+        cut = " (incomplete: budget ran out)" if not cs.complete else ""
+        lines.append(f"{sw.parameter} = {v:<10.6g} {n} component(s){sing}{cut}")
     changes = [(sw.values[k], sw.values[k + 1]) for k in range(len(sw.values) - 1)
                if sw.components[k] != sw.components[k + 1]]
     for a, b in changes:
         lines.append(f"topology changes between {sw.parameter} = {a:g} and {b:g}")
+    if len(sw.spaces) < sw.requested:
+        lines.append(f"note: the time budget ran out after {len(sw.spaces)} of "
+                     f"{sw.requested} designs")
     if path:
         lines.append(f"wrote {path}")
     return "\n".join(lines)

@@ -466,39 +466,57 @@ class Drawing:
     stress: Optional[Tuple[Tuple[float, ...], ...]] = None  # columns of λ
     reactions: Tuple[Reaction, ...] = ()
     sigma_min: Optional[float] = None
+    complete: bool = True  # False when the assembly it shows was cut short by the deadline
 
 
 def draw_configuration(mech: Mechanism, path: str, design: Optional[Dict] = None,
                        pose: Optional[Dict[str, float]] = None, mode: int = 0,
                        size: Tuple[int, int] = DEFAULT_SIZE, title: Optional[str] = None,
-                       kcm: Optional[KCM] = None) -> Drawing:
+                       kcm: Optional[KCM] = None, deadline: Optional[float] = None) -> Drawing:
     """Draw the design in an assembled configuration.
 
     `pose` either gives every pose parameter (drawn as is, after checking F = 0) or some of
     them (held as inputs for `assembly.assemble`; the `mode`-th assembly mode is drawn).
+    The assembly stops at the `time.monotonic()` `deadline` (`assembly.OutOfTime` when
+    nothing was assembled by then; `complete=False` when the modes may be incomplete).
     """
-    from .assembly import AssemblyError, assemble
+    from .assembly import AssemblyError, OutOfTime, assemble, design_problems
 
     output_kind(path)
+    if not mech.mobile_links:
+        raise AssemblyError("no pose parameters (the base is the only link): nothing to draw")
     kcm = kcm or compile_kcm(mech)
     num = NumericKCM(kcm)
     delta = num.design_vector(design)
+    bad = design_problems(mech, delta)
+    if bad:
+        raise AssemblyError("; ".join(bad))
     names = list(kcm.pose.names)
     pose = dict(pose or {})
+    complete = True
     if pose and set(pose) == set(names):
         u = np.array([pose[n] for n in names], float)
     else:
-        a = assemble(num, design, inputs=pose or None)
+        a = assemble(num, design, inputs=pose or None, deadline=deadline)
+        complete = a.complete
         if not a.modes:
+            if not a.complete:
+                held = ", ".join(f"{k}={v:g}" for k, v in a.inputs.items())
+                raise OutOfTime("the time budget ran out before the design was assembled"
+                                + (f" with {held}" if held else ""))
             raise AssemblyError("the design does not assemble with "
                                 + ", ".join(f"{k}={v:g}" for k, v in a.inputs.items()))
         if not 0 <= mode < len(a.modes):
+            if not a.complete:
+                raise OutOfTime(f"the time budget ran out with {len(a.modes)} assembly "
+                                f"mode(s) found, not {mode + 1}")
             raise AssemblyError(f"assembly mode {mode + 1} does not exist: "
                                 f"{len(a.modes)} found (1 … {len(a.modes)})")
         u = np.array([a.modes[mode].pose[n] for n in names])
     design_out = {p.name: float(v) for p, v in zip(mech.parameters, delta)}
     render(kcm, u, delta, path, size, title or mech.name, num=num)
-    return Drawing(path, size, dict(zip(names, map(float, u))), design_out)
+    return Drawing(path, size, dict(zip(names, map(float, u))), design_out,
+                   complete=complete)
 
 
 def draw_witness(mech: Mechanism, condition, path: str, size: Tuple[int, int] = DEFAULT_SIZE,

@@ -5,13 +5,19 @@ into PNG images (no MathJax, no network) — so the page can be mailed, attached
 or opened offline. Sections: summary, parameters, graph counts, the KCM (Eqs. 11, 16), the
 reduced Jacobian (Eqs. 12, 17), the conditions with their witnesses and pictures, the design
 check, the assembly modes and, for a 1-dof mechanism, the C-space.
+
+Everything numeric after the analysis (design check, assembly, pictures, tracing, formulas)
+shares one `time.monotonic()` deadline: past it, what is left is skipped with a note (formulas
+fall back to text) and the page says it is incomplete — exit status 3 for `kcm report`.
 """
 from __future__ import annotations
 
 import base64
 import html
 import io
-from typing import Dict, List, Optional
+import time
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 import sympy
@@ -53,11 +59,18 @@ def _latex_names(expr) -> Dict[sympy.Symbol, str]:
 _FORMULA_CACHE: Dict[str, str] = {}
 
 
-def formula(tex: str, alt: str, fontsize: int = 12) -> str:
-    """A LaTeX formula rendered by mathtext into an inline PNG; plain text if it can't."""
+def _late(deadline: Optional[float]) -> bool:
+    return deadline is not None and time.monotonic() > deadline
+
+
+def formula(tex: str, alt: str, fontsize: int = 12, deadline: Optional[float] = None) -> str:
+    """A LaTeX formula rendered by mathtext into an inline PNG; plain text if it can't (or
+    when the `time.monotonic()` deadline has passed)."""
     if len(tex) > MAX_LATEX:
         return f"<code>{html.escape(alt)}</code>"
     key = f"{fontsize}:{tex}"
+    if key not in _FORMULA_CACHE and _late(deadline):
+        return f"<code>{html.escape(alt)}</code>"
     if key not in _FORMULA_CACHE:
         _matplotlib()
         from matplotlib import mathtext
@@ -77,15 +90,19 @@ def formula(tex: str, alt: str, fontsize: int = 12) -> str:
     return _img(data, alt, "f")
 
 
-def expr_formula(expr, lhs: Optional[str] = None, rhs: Optional[str] = "0") -> str:
+def expr_formula(expr, lhs: Optional[str] = None, rhs: Optional[str] = "0",
+                 deadline: Optional[float] = None) -> str:
     expr = sympy.sympify(expr)
+    if _late(deadline):  # not even the LaTeX: sympy.latex of a big expression costs too
+        alt = (f"{lhs} = " if lhs else "") + str(expr) + (f" = {rhs}" if rhs is not None else "")
+        return f"<code>{html.escape(alt)}</code>"
     tex = sympy.latex(expr, symbol_names=_latex_names(expr))
     if lhs:
         tex = f"{lhs} = {tex}"
     if rhs is not None:
         tex = f"{tex} = {rhs}"
     alt = (f"{lhs} = " if lhs else "") + str(expr) + (f" = {rhs}" if rhs is not None else "")
-    return formula(tex, alt)
+    return formula(tex, alt, deadline=deadline)
 
 
 def unicode_expr(expr) -> str:
@@ -134,25 +151,56 @@ figure{margin:1em 0}figcaption{color:#555;font-size:92%}
 """
 
 
+@dataclass(frozen=True)
+class Page:
+    """A report page and whether everything in it was computed in time."""
+
+    html: str
+    complete: bool
+    skipped: Tuple[str, ...] = ()  # what the deadline left out
+
+
 def build_report(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
-                 complete: bool = True) -> str:
+                 complete: bool = True, deadline: Optional[float] = None) -> str:
     """The HTML page (a str) for `mech`, its `analysis` and the design (file values
-    overridden by `design`)."""
-    from .assembly import AssemblyError, assemble
+    overridden by `design`); see `report_page`."""
+    return report_page(mech, analysis, design, complete, deadline).html
+
+
+def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
+                complete: bool = True, deadline: Optional[float] = None,
+                kcm=None) -> Page:
+    """The report of `mech`, its `analysis` and the design (file values overridden by
+    `design`). Past the `time.monotonic()` `deadline` the remaining numeric work is skipped,
+    each skip noted on the page; `Page.complete` is False then, or when the analysis was
+    incomplete (`complete=False` or `analysis.complete` False)."""
+    from .assembly import AssemblyError, OutOfTime, assemble
     from .check import check_design
     from .draw import figure_of
     from .graph import build_graph
     from .numeric import NumericKCM
 
     _matplotlib()
-    kcm = compile_kcm(mech)
-    num = NumericKCM(kcm)
+    kcm = kcm or compile_kcm(mech)
     red = reduce_kcm(kcm)
     graph = build_graph(mech)
-    delta = num.design_vector(design)
-    values = {p.name: float(v) for p, v in zip(mech.parameters, delta)}
+    values = _design_values(mech, design)
+    delta = np.array(list(values.values()), dtype=float)
+    made: List[NumericKCM] = []
+
+    def num() -> NumericKCM:
+        # Lambdifying F and JF of a big mechanism takes seconds: only when a number is
+        # needed, and so never for a page whose time ran out in the analysis.
+        if not made:
+            made.append(NumericKCM(kcm))
+        return made[0]
     parts: List[str] = []
     esc = html.escape
+    skipped: List[str] = []
+
+    def skip(what: str) -> str:
+        skipped.append(what)
+        return f'<p class="bad">Not computed: {esc(what)} (the time budget ran out).</p>'
 
     parts.append(f"<h1>{esc(mech.name)}</h1>")
     if mech.description:
@@ -162,8 +210,11 @@ def build_report(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
                  "singularities (KCM, JF, corank, self-stress λᵀJF = 0).</p>")
 
     # Design check first: it is the verdict a reader wants.
-    chk = check_design(mech, analysis, values)
-    if chk.regular:
+    chk = None if _late(deadline) else check_design(mech, analysis, values, deadline=deadline)
+    if chk is None:
+        verdict = '<span class="bad">not checked</span> (the time budget ran out)'
+        skipped.append("the design check")
+    elif chk.regular:
         verdict = (f'<span class="ok">regular</span>: the C-space of this design is a smooth '
                    f"manifold; margin {_num(chk.margin)} to "
                    f"<code>{esc(chk.nearest.id)}</code>" if chk.nearest else
@@ -186,18 +237,33 @@ def build_report(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
         ["analysis complete", "yes" if (complete and analysis.complete) else
          '<span class="bad">no (time budget ran out)</span>'],
     ]))
+    summary_at = len(parts)
 
     # The mechanism in an assembled configuration.
     parts.append("<h2>The mechanism</h2>")
-    try:
-        a = assemble(num, values)
-    except AssemblyError as err:
-        a = None
-        parts.append(f'<p class="bad">{esc(str(err))}</p>')
-    if a is not None and a.modes:
+    a = None
+    if kcm.p == 0:
+        parts.append('<p class="note">The base is the only link: no pose parameters, '
+                     "nothing to assemble or draw.</p>")
+    elif _late(deadline):
+        parts.append(skip("the assembly and its picture"))
+    else:
+        try:
+            a = assemble(num(), values, deadline=deadline)
+        except OutOfTime:
+            parts.append(skip("the assembly and its picture"))
+        except AssemblyError as err:
+            parts.append(f'<p class="bad">{esc(str(err))}</p>')
+    if a is not None and not a.complete:
+        skipped.append("some assembly modes")
+        parts.append('<p class="note">The time budget ran out during the assembly: modes '
+                     "may be missing.</p>")
+    if a is not None and a.modes and _late(deadline):
+        parts.append(skip("the picture of the mechanism"))
+    elif a is not None and a.modes:
         m = a.modes[0]
         u = np.array([m.pose[n] for n in kcm.pose.names])
-        fig = figure_of(kcm, u, delta, (800, 560), mech.name, num=num,
+        fig = figure_of(kcm, u, delta, (800, 560), mech.name, num=num(),
                         caption="assembly mode 1 with " + ", ".join(
                             f"{k} = {v:g}" for k, v in a.inputs.items()))
         parts.append(f"<figure>{_img(_png_data(fig), mech.name)}</figure>")
@@ -220,7 +286,8 @@ def build_report(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
                  + ", ".join(unicode_expr(s) for s in kcm.pose.symbols) + ".</p>")
     rows = []
     for i, (e, (jn, k)) in enumerate(zip(kcm.equations, kcm.rows), 1):
-        rows.append([str(i), esc(jn), str(k + 1), expr_formula(e, lhs=f"F_{{{i}}}")])
+        rows.append([str(i), esc(jn), str(k + 1),
+                     expr_formula(e, lhs=f"F_{{{i}}}", deadline=deadline)])
     parts.append(_table(["row", "joint", "#", "equation"], rows))
 
     # Reduced Jacobian.
@@ -244,12 +311,18 @@ def build_report(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     for note in analysis.notes:
         parts.append(f'<p class="note">{esc(note)}</p>')
     for cond in analysis.conditions:
-        parts.append(_condition_html(mech, kcm, num, cond, chk))
+        parts.append(_condition_html(mech, kcm, num, cond, chk, deadline, skipped))
 
     # Design check details.
     parts.append("<h2>Design check</h2>")
     rows = []
-    for c in chk.conditions:
+    if chk is None:
+        parts.append(skip("the design check"))
+        skipped.pop()  # counted once, above
+    elif not chk.complete:
+        parts.append('<p class="note">The time budget ran out during the check: some '
+                     "conditions were not (fully) checked.</p>")
+    for c in (chk.conditions if chk is not None else ()):
         n = c.nearest
         rows.append([f"<code>{esc(c.id)}</code>", str(c.corank),
                      '<span class="bad">on</span>' if c.on else "no",
@@ -273,29 +346,49 @@ def build_report(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     # C-space.
     if kcm.p - kcm.c == 1:
         parts.append("<h2>C-space</h2>")
-        from .assembly import trace_cspace
+        from .assembly import AssemblyError, trace_cspace
         from .cspace import _plot_space, default_axes
         from .draw import pyplot_free_figure
 
-        cs = trace_cspace(num, values)
-        axes = default_axes(cs)
-        fig = pyplot_free_figure((800, 520))
-        ax = fig.add_axes([0.1, 0.12, 0.86, 0.78])
-        _plot_space(ax, cs, axes, title=f"{cs.n_components} component(s), "
-                                        f"{len(cs.singular_points)} singular point(s)")
-        parts.append(f"<figure>{_img(_png_data(fig), 'C-space')}<figcaption>The C-space "
-                     f"traced by continuation (max |F| = {cs.residual:.1e}), projected on "
-                     f"{esc(axes[0])} and {esc(axes[1])}.</figcaption></figure>")
+        cs = None
+        if _late(deadline):
+            parts.append(skip("the C-space trace"))
+        else:
+            try:
+                cs = trace_cspace(num(), values, deadline=deadline)
+            except AssemblyError as err:
+                parts.append(f'<p class="bad">{esc(str(err))}</p>')
+        if cs is not None:
+            if not cs.complete:
+                skipped.append("part of the C-space trace")
+            axes = default_axes(cs)
+            fig = pyplot_free_figure((800, 520))
+            ax = fig.add_axes([0.1, 0.12, 0.86, 0.78])
+            more = "" if cs.complete else "+"
+            _plot_space(ax, cs, axes, title=f"{cs.n_components}{more} component(s), "
+                                            f"{len(cs.singular_points)} singular point(s)")
+            notes = "".join(f" {esc(n)}." for n in cs.notes)
+            parts.append(f"<figure>{_img(_png_data(fig), 'C-space')}<figcaption>The C-space "
+                         f"traced by continuation (max |F| = {cs.residual:.1e}), projected on "
+                         f"{esc(axes[0])} and {esc(axes[1])}.{notes}</figcaption></figure>")
 
+    whole = complete and analysis.complete and not skipped \
+        and (chk is None or chk.complete)
+    if not whole:
+        what = "; ".join(dict.fromkeys(skipped)) or "the analysis"
+        parts.insert(summary_at, '<p class="bad">Incomplete: the time budget ran out '
+                                 f"(not done: {esc(what)}). Run again with a larger "
+                                 "--timeout.</p>")
     body = "\n".join(parts)
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+    page = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>kcm report: {esc(mech.name)}</title><style>{CSS}</style></head>"
             f"<body>\n{body}\n<p class=\"note\">Generated by kcm.</p></body></html>\n")
+    return Page(page, whole, tuple(dict.fromkeys(skipped)))
 
 
-def _condition_html(mech, kcm, num, cond: Condition, chk) -> str:
-    from .draw import draw_witness_figure
-
+def _condition_html(mech, kcm, num, cond: Condition, chk, deadline: Optional[float] = None,
+                    skipped: Optional[List[str]] = None) -> str:
+    """One condition's box; `num()` gives the NumericKCM (made on first use)."""
     esc = html.escape
     out = [f'<div class="cond"><h3><code>{esc(cond.id)}</code> — corank {cond.corank}</h3>']
     rows = [["support", esc(", ".join(cond.support))]]
@@ -311,7 +404,7 @@ def _condition_html(mech, kcm, num, cond: Condition, chk) -> str:
         out.append(f"<p>On the condition when any of these {len(cond.factors)} factors "
                    "vanishes:</p><ul>")
         for g in cond.factors[:MAX_FACTORS]:
-            out.append(f"<li>{expr_formula(g)}</li>")
+            out.append(f"<li>{expr_formula(g, deadline=deadline)}</li>")
         if len(cond.factors) > MAX_FACTORS:
             rest = ", ".join(esc(str(g)) for g in cond.factors[MAX_FACTORS:])
             out.append(f"<li>… and {len(cond.factors) - MAX_FACTORS} more: <code>{rest}</code></li>")
@@ -321,14 +414,15 @@ def _condition_html(mech, kcm, num, cond: Condition, chk) -> str:
             f"{esc(str(g))} ({esc(why)})" for g, why in cond.dropped) + "</p>")
     if cond.all_of:
         out.append("<p>All of these at once:</p><ul>")
-        out += [f"<li>{expr_formula(g)}</li>" for g in cond.all_of]
+        out += [f"<li>{expr_formula(g, deadline=deadline)}</li>" for g in cond.all_of]
         out.append("</ul>")
     if cond.system is not None:
         out.append("<p>Implicit: the design is on the condition when some values of "
                    + ", ".join(unicode_expr(u) for u in cond.system.unknowns)
                    + f" solve all {len(cond.system.equations)} equations"
                    + (f" ({esc(cond.system.reason)})" if cond.system.reason else "") + ":</p><ul>")
-        out += [f"<li>{expr_formula(e)}</li>" for e in cond.system.equations]
+        out += [f"<li>{expr_formula(e, deadline=deadline)}</li>"
+                for e in cond.system.equations]
         out.append("</ul>")
     for n in cond.notes:
         out.append(f'<p class="note">{esc(n)}</p>')
@@ -337,14 +431,37 @@ def _condition_html(mech, kcm, num, cond: Condition, chk) -> str:
         out.append("<p>Witness: " + esc(", ".join(f"{k} = {v:.4g}" for k, v in w.design.items()))
                    + f"; max |F| = {w.residual:.1e}, σmin/σmax = {w.sigma_min:.1e}, "
                      f"corank {w.corank}.</p>")
-        try:
-            fig = draw_witness_figure(mech, cond, kcm=kcm, num=num, size=(760, 520))
-            out.append(f"<figure>{_img(_png_data(fig), 'witness of ' + cond.id)}<figcaption>"
-                       "The witness configuration; red arrows: the self-stress (joint "
-                       "reactions, λᵀJF = 0).</figcaption></figure>")
-        except Exception as err:  # a picture must not sink the report
-            out.append(f'<p class="note">(no picture: {esc(str(err))})</p>')
+        if _late(deadline):
+            if skipped is not None:
+                skipped.append("witness pictures")
+            out.append('<p class="note">(no picture: the time budget ran out)</p>')
+        else:
+            out.append(_witness_picture(mech, kcm, num(), cond))
     elif w is not None:
         out.append('<p class="bad">No real witness was found for this component.</p>')
     out.append("</div>")
     return "\n".join(out)
+
+
+def _design_values(mech: Mechanism, design: Optional[Dict]) -> Dict[str, float]:
+    """The file's values overridden by `design` (names or symbols), in declared order."""
+    values = {p.name: p.value for p in mech.parameters}
+    for k, v in (design or {}).items():
+        values[getattr(k, "name", k)] = v
+    missing = [n for n, v in values.items() if v is None]
+    if missing:
+        raise ValueError("no value for parameter(s) " + ", ".join(missing))
+    return {n: float(v) for n, v in values.items()}
+
+
+def _witness_picture(mech, kcm, num, cond: Condition) -> str:
+    from .draw import draw_witness_figure
+
+    esc = html.escape
+    try:
+        fig = draw_witness_figure(mech, cond, kcm=kcm, num=num, size=(760, 520))
+    except Exception as err:  # a picture must not sink the report
+        return f'<p class="note">(no picture: {esc(str(err))})</p>'
+    return (f"<figure>{_img(_png_data(fig), 'witness of ' + cond.id)}<figcaption>"
+            "The witness configuration; red arrows: the self-stress (joint "
+            "reactions, λᵀJF = 0).</figcaption></figure>")

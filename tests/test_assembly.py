@@ -170,3 +170,152 @@ def test_assemble_command_text_and_errors(capsys):
     assert code == 0 and "assembly mode(s)" in out and "mode 1: rank" in out
     code, out, err = kcm(capsys, "assemble", str(MECH / "rrrp.yaml"), "--input", "x=1")
     assert code == 2 and "unknown pose parameter" in err and len(err.splitlines()) == 1
+
+
+# ------------------------------------------------- degenerate input and budgets (part 4)
+
+BASE_ONLY = "name: base only\nlinks: [ground]\nbase: ground\njoints: []\n"
+
+# 1/(l1 - l2) and sqrt(l3 - 2) are fine at the file's values, not at l2 = 1, l3 = 1.
+SINGULAR_AT_SET = """name: bad at --set
+parameters:
+  l1: {value: 1.0}
+  l2: {value: 2.0}
+  l3: {value: 3.0}
+links: [ground, crank, coupler, rocker]
+base: ground
+joints:
+  - {type: R, links: [crank, ground], points: [[0, 0], [0, 0]]}
+  - {type: R, links: [coupler, crank], points: [[0, 0], ["1/(l1 - l2)", 0]]}
+  - {type: R, links: [rocker, coupler], points: [["sqrt(l3 - 2)", 0], [2, 0]]}
+  - {type: R, links: [rocker, ground], points: [[0, 0], [3, 0]]}
+"""
+
+
+def chained_fourbars(n):
+    """n four-bars in a row, each rocker the next one's crank: μ = 1, p = 6n + 3."""
+    lines = ["name: chained", "parameters:", "  a0: {positive: true, value: 1}"]
+    for i in range(1, n + 1):
+        lines += [f"  a{i}: {{positive: true, value: {1 + i / 10}}}",
+                  f"  b{i}: {{positive: true, value: 3.2}}"]
+    links = ["ground", "r0"] + [x for i in range(1, n + 1) for x in (f"r{i}", f"c{i}")]
+    lines += [f"links: [{', '.join(links)}]", "base: ground", "joints:",
+              "  - {type: R, links: [r0, ground], points: [[0, 0], [0, 0]]}"]
+    for i in range(1, n + 1):
+        lines += [f"  - {{type: R, links: [r{i}, ground], points: [[0, 0], [{3 * i}, 0]]}}",
+                  f"  - {{type: R, links: [c{i}, r{i - 1}], points: [[0, 0], [a{i - 1}, 0]]}}",
+                  f"  - {{type: R, links: [c{i}, r{i}], points: [[b{i}, 0], [a{i}, 0]]}}"]
+    return "\n".join(lines) + "\n"
+
+
+def write(tmp_path, text, name="m.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def test_base_only_nothing_to_assemble(tmp_path, capsys):
+    path = write(tmp_path, BASE_ONLY)
+    with pytest.raises(AssemblyError, match="no pose parameters"):
+        assemble(NumericKCM(compile_kcm(load_mechanism(path))))
+    code, out, err = kcm(capsys, "assemble", path, "--format", "json")
+    assert code == 2 and out == ""
+    assert err == "kcm: no pose parameters (the base is the only link): nothing to assemble\n"
+
+
+def test_design_not_finite_at_set_values(tmp_path, capsys):
+    from kcm_cli.assembly import design_problems
+
+    path = write(tmp_path, SINGULAR_AT_SET)
+    mech = load_mechanism(path)
+    assert design_problems(mech, [1.0, 2.0, 3.0]) == []
+    bad = design_problems(mech, [1.0, 1.0, 1.0])
+    assert len(bad) == 2
+    assert bad[0].startswith("joints[1].points[1][0] = 1/(l1 - l2) is not finite at l1 = 1")
+    assert bad[1].startswith("joints[2].points[0][0] = sqrt(l3 - 2) is not a real number")
+    with pytest.raises(AssemblyError, match="not finite"):
+        assemble(NumericKCM(compile_kcm(mech)), {"l2": 1.0})
+    code, out, err = kcm(capsys, "assemble", path, "--set", "l2=1,l3=1")
+    assert code == 2 and "Traceback" not in err
+    assert all(l.startswith("kcm: --set: joints[") for l in err.splitlines())
+
+
+def test_over_constrained_unassembled_says_so(capsys, tmp_path):
+    # Two pins between the same two links, 1 apart on one and 2 apart on the other.
+    path = write(tmp_path, "name: two pins\nlinks: [g, a]\nbase: g\njoints:\n"
+                           "  - {type: R, links: [a, g], points: [[0, 0], [0, 0]]}\n"
+                           "  - {type: R, links: [a, g], points: [[1, 0], [2, 0]]}\n")
+    code, out, err = kcm(capsys, "assemble", path)
+    assert code == 2 and "does not assemble" in err and "over-constrained" in err
+
+
+def test_many_links_assemble_from_the_configuration_found(tmp_path):
+    """Random starts rarely assemble a long chain with its input held: the configuration
+    that chose the inputs is a start too (before: 0 modes, `draw` failed)."""
+    num = NumericKCM(compile_kcm(load_mechanism(write(tmp_path, chained_fourbars(4)))))
+    a = assemble(num, starts=8)
+    assert a.complete and a.modes and len(a.inputs) == 1
+    delta = num.design_vector()
+    assert all(np.max(np.abs(num.F(vec(num, m.pose), delta))) < 1e-9 for m in a.modes)
+
+
+def test_assemble_stops_at_the_deadline(fourbar, capsys):
+    import time
+
+    from kcm_cli.assembly import OutOfTime
+
+    with pytest.raises(OutOfTime, match="time budget"):
+        assemble(fourbar, deadline=time.monotonic() - 1)
+    a = assemble(fourbar, inputs={"theta_crank": 0.3}, deadline=time.monotonic() - 1)
+    assert not a.complete and not a.modes and "time budget" in a.notes[-1]
+    code, out, err = kcm(capsys, "assemble", str(MECH / "fourbar.yaml"), "--timeout", "0.1",
+                         "--input", "theta_crank=0.3", "--format", "json")
+    assert code in (0, 3) and json.loads(out)["complete"] is (code == 0)
+
+
+def test_trace_stops_at_its_work_budget(fourbar):
+    cs = trace_cspace(fourbar, max_work=300)
+    assert not cs.complete and cs.notes and "work budget" in cs.notes[0]
+    delta = fourbar.design_vector()
+    for c in cs.curves:  # what was traced is still on F = 0
+        assert max(np.max(np.abs(fourbar.F(u, delta))) for u in c.points) <= 1e-9
+    full = trace_cspace(fourbar)
+    assert full.complete and not full.notes
+
+
+def test_trace_budget_shrinks_with_size(tmp_path):
+    import time
+
+    from kcm_cli.assembly import trace_work
+
+    num = NumericKCM(compile_kcm(load_mechanism(write(tmp_path, chained_fourbars(6)))))
+    assert trace_work(num) < trace_work(numeric("fourbar")) / 10
+    t = time.monotonic()
+    cs = trace_cspace(num)
+    assert time.monotonic() - t < 20
+    assert not cs.complete and "work budget" in cs.notes[0]
+
+
+def test_trace_stops_at_the_deadline(fourbar):
+    import time
+
+    cs = trace_cspace(fourbar, deadline=time.monotonic() - 1)
+    assert not cs.complete and not cs.curves and "time budget" in cs.notes[0]
+
+
+def test_curves_meet_as_brute_force(fourbar):
+    from kcm_cli.assembly import _meeting_pairs, pose_scale
+
+    cs = trace_cspace(fourbar, {"l1": 1.9})  # two circuits, 0.93 apart (scaled)
+    delta = fourbar.design_vector({"l1": 1.9})
+    mask, scale = angle_mask(fourbar), pose_scale(fourbar, delta)
+    pts = [c.points for c in cs.curves]
+    assert len(pts) == 2
+
+    def brute(a, b, tol):
+        return any(np.min(np.linalg.norm(pose_difference(a, q[None, :], mask) / scale,
+                                         axis=1)) < tol for q in b)
+
+    for tol, meet in ((0.06, False), (0.9, False), (0.95, True), (2.0, True)):
+        assert brute(pts[0], pts[1], tol) is meet
+        assert _meeting_pairs(pts, mask, scale, tol) == ({(0, 1)} if meet else set())

@@ -217,3 +217,44 @@ def test_bad_options_exit_2_one_line(capsys, args, words):
 def test_missing_file_exits_2(capsys, tmp_path):
     code, out, err = kcm(capsys, "check", str(tmp_path / "none.yaml"))
     assert code == 2
+
+
+# ------------------------------------------------- degenerate input and budgets (part 4)
+
+
+def test_check_stops_at_the_deadline(rrrp):
+    import time
+
+    an = loop_analysis(rrrp, ["d0", "l1", "l2", "d3"])
+    r = check_design(rrrp, an, deadline=time.monotonic() - 1)
+    assert not r.complete and r.nearest is None
+    assert r.conditions[0].note == "not checked: the time budget ran out"
+    assert result_json(r)["complete"] is False
+    assert result_json(r)["conditions"][0]["complete"] is False
+    full = check_design(rrrp, an)
+    assert full.complete and "complete" not in result_json(full)["conditions"][0]
+
+
+def test_check_out_of_time_exits_3(capsys):
+    code, out, err = kcm(capsys, "check", RRRP, "--timeout", "0.1", "--format", "json")
+    assert code in (0, 3) and "Traceback" not in err
+    if code == 3:
+        assert json.loads(out)["complete"] is False
+
+
+def test_check_base_only_is_regular(capsys, tmp_path):
+    path = tmp_path / "b.yaml"
+    path.write_text("name: base only\nlinks: [ground]\nbase: ground\njoints: []\n")
+    code, out, err = kcm(capsys, "check", str(path))
+    assert code == 0, err
+    assert "design (no parameters)" in out and "never singular" in out
+
+
+def test_set_values_that_make_a_coordinate_infinite(capsys, tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("name: s\nparameters:\n  l1: {value: 1}\n  l2: {value: 2}\n"
+                    "links: [g, a]\nbase: g\njoints:\n"
+                    "  - {type: R, links: [a, g], points: [[0, 0], ['1/(l1 - l2)', 0]]}\n")
+    code, out, err = kcm(capsys, "check", str(path), "--set", "l2=1")
+    assert code == 2 and out == ""
+    assert err.startswith("kcm: --set: joints[0].points[1][0] = 1/(l1 - l2) is not finite")

@@ -97,3 +97,68 @@ def test_bad_options(capsys, tmp_path, file, args, words):
     code, out, err = kcm(capsys, "cspace", file, "-o", str(tmp_path / "x.png"), *args)
     assert code == 2
     assert words in err and len(err.strip().splitlines()) == 1
+
+
+# ------------------------------------------------- degenerate input and budgets (part 4)
+
+TRIANGLE = """name: triangle
+parameters:
+  a: {positive: true, value: 1}
+links: [ground, b1, b2]
+base: ground
+joints:
+  - {type: R, links: [b1, ground], points: [[0, 0], [0, 0]]}
+  - {type: R, links: [b2, ground], points: [[0, 0], [2, 0]]}
+  - {type: R, links: [b1, b2], points: [[1.5, 0], [a, 0]]}
+"""
+
+
+@pytest.mark.parametrize("text, words", [
+    ("name: base only\nlinks: [ground]\nbase: ground\njoints: []\n",
+     "kcm: no pose parameters (the base is the only link): nothing to trace"),
+    (TRIANGLE, "kcm: μ = p − c = 0 (p = 6, c = 6): a structure, the C-space is a set of "
+               "points, nothing to trace"),
+])
+def test_no_curve_to_trace_refused_at_once(capsys, tmp_path, monkeypatch, text, words):
+    import kcm_cli.cspace as core
+
+    def no_compiling(*a, **k):
+        raise AssertionError("compiled a mechanism that has nothing to trace")
+
+    monkeypatch.setattr(core, "compile_kcm", no_compiling)
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    code, out, err = kcm(capsys, "cspace", str(path), "-o", str(tmp_path / "x.png"))
+    assert code == 2 and err.strip() == words
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_empty_cspace_is_said_plainly(capsys, tmp_path):
+    """1 + 1 + 1 < 10: the four-bar does not assemble; the picture is empty, no warning."""
+    png = tmp_path / "e.png"
+    code, out, err = kcm(capsys, "cspace", FOURBAR, "-o", str(png), "--set",
+                         "l1=1,l2=1,l3=1,l4=10")
+    assert code == 0 and err == ""
+    assert "C-space: empty: the design does not assemble" in out
+    assert png_size(png) == (800, 600)
+
+
+def test_out_of_time_draws_what_it_has_and_exits_3(capsys, tmp_path):
+    png = tmp_path / "t.png"
+    code, out, err = kcm(capsys, "cspace", FOURBAR, "-o", str(png), "--timeout", "0.1",
+                         "--format", "json")
+    assert code == 3, err
+    obj = json.loads(out)
+    assert obj["complete"] is False and "time budget" in obj["notes"][0]
+    assert png_size(png) == (800, 600)
+
+
+def test_sweep_stops_at_the_deadline():
+    import time
+
+    mech = load_mechanism(FOURBAR)
+    sw = sweep_cspace(mech, "l1", 1.0, 2.5, 4, deadline=time.monotonic() - 1)
+    assert len(sw.values) == 1 and sw.requested == 4 and not sw.complete
+    from kcm_cli.cspace import sweep_text
+
+    assert "time budget ran out after 1 of 4 designs" in sweep_text(sw, None)

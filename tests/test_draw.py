@@ -162,3 +162,30 @@ def test_bad_options(capsys, tmp_path, monkeypatch, args, words):
     code, out, err = kcm(capsys, "draw", str(MECH / "fourbar.yaml"), *args)
     assert code == 2
     assert words in err and len(err.strip().splitlines()) == 1
+
+
+# ------------------------------------------------- degenerate input and budgets (part 4)
+
+
+def test_base_only_nothing_to_draw(capsys, tmp_path):
+    path = tmp_path / "b.yaml"
+    path.write_text("name: base only\nlinks: [ground]\nbase: ground\njoints: []\n")
+    code, out, err = kcm(capsys, "draw", str(path), "-o", str(tmp_path / "b.png"))
+    assert code == 2
+    assert err == "kcm: no pose parameters (the base is the only link): nothing to draw\n"
+    assert not (tmp_path / "b.png").exists()
+
+
+def test_draw_out_of_time_exits_3(capsys, tmp_path):
+    import time
+
+    from kcm_cli.assembly import OutOfTime
+
+    mech = load_mechanism(str(MECH / "fourbar.yaml"))
+    with pytest.raises(OutOfTime):
+        draw_configuration(mech, str(tmp_path / "x.png"), deadline=time.monotonic() - 1)
+    code, out, err = kcm(capsys, "draw", str(MECH / "3rpr.yaml"), "-o",
+                         str(tmp_path / "y.png"), "--timeout", "0.1")
+    assert code in (0, 3) and "Traceback" not in err
+    if code == 3:
+        assert err.startswith("kcm: the time budget ran out")

@@ -93,3 +93,44 @@ def test_singular_design_report(capsys, tmp_path):
     assert code == 0, err
     text = path.read_text(encoding="utf-8")
     assert "singular</span>: the design lies on" in text
+
+
+# ------------------------------------------------- degenerate input and budgets (part 4)
+
+
+def test_base_only_report(capsys, tmp_path):
+    path = tmp_path / "b.yaml"
+    path.write_text("name: base only\nlinks: [ground]\nbase: ground\njoints: []\n")
+    page = tmp_path / "b.html"
+    code, out, err = kcm(capsys, "report", str(path), "-o", str(page))
+    assert code == 0, err
+    assert "nothing to assemble or draw" in page.read_text(encoding="utf-8")
+
+
+def test_report_past_the_deadline_is_incomplete_but_written():
+    import time
+
+    from kcm_cli.htmlreport import report_page
+    from kcm_cli.loader import load_mechanism
+    from kcm_cli.singular import analyse
+
+    mech = load_mechanism(str(MECH / "fourbar.yaml"))
+    analysis = analyse(mech)
+    t = time.monotonic()
+    page = report_page(mech, analysis, deadline=t - 1)
+    assert time.monotonic() - t < 10
+    assert not page.complete
+    assert {"the design check", "the assembly and its picture",
+            "the C-space trace"} <= set(page.skipped)
+    assert "Incomplete: the time budget ran out" in page.html
+    assert "Not computed: the design check" in page.html
+    assert "<code>F_{1} = " in page.html  # formulas as text
+    assert report_page(mech, analysis).complete
+
+
+def test_report_out_of_time_exits_3(capsys, tmp_path):
+    page = tmp_path / "t.html"
+    code, out, err = kcm(capsys, "report", str(MECH / "rrrp.yaml"), "-o", str(page),
+                         "--timeout", "0.1")
+    assert code == 3 and page.exists()
+    assert err.startswith("kcm: ")

@@ -4,11 +4,17 @@ CI checks and pictures (part 3).
 Thin: options → request → core (`check`, `assembly`, `draw`, `cspace`, `htmlreport`) →
 text or JSON → exit status (FORMAT.md: 0 success, 1 failed check, 2 bad input, 3 timeout).
 Every bad option is one line on stderr and status 2, never a traceback.
+
+Budgets: each command takes its `time.monotonic()` deadline at its start (`--timeout`
+seconds later) and hands it down; the analysis of part 2 gets a share of it, so that the
+numeric work after it (check refinement, assembly, tracing, pictures) has time left to show
+what was finished. Out of time is status 3, with whatever was done printed or written.
 """
 from __future__ import annotations
 
 import re
 import sys
+import time
 from contextlib import contextmanager
 from typing import Dict, Optional, Sequence, Tuple
 
@@ -46,6 +52,15 @@ def _design(mech, overrides: Sequence[str]) -> Optional[Dict[str, float]]:
                                      param_hint="--set")
         if p.nonzero and v is not None and v == 0:
             raise click.BadParameter(f"{p.name} is declared nonzero, got 0", param_hint="--set")
+    from ..assembly import design_problems
+
+    # The loader refuses coordinates that are not finite or not real at the file's values;
+    # --set can still reach such a design (1/(l1 - l2) with l1 = l2).
+    bad = design_problems(mech, [design.get(p.name, p.value) for p in mech.parameters])
+    if bad:
+        for line in bad:
+            click.echo(f"kcm: {'--set: ' if design else ''}{line}", err=True)
+        raise Exit(2)
     return design or None
 
 
@@ -118,24 +133,36 @@ def _status(message: str):
         yield lambda label: st.update(f"{message}: {label}")
 
 
-def _analyse(mech, timeout: float, witness: bool):
-    """The analysis of part 2, and whether it finished (PartialAnalysis → what was done)."""
+def _deadline(timeout: float) -> float:
+    return time.monotonic() + timeout
+
+
+def _analyse(mech, deadline: float, witness: bool, share: float = 1.0, kcm=None):
+    """The analysis of part 2, and whether it finished (PartialAnalysis → what was done).
+
+    It may use `share` of the time left before `deadline`: the rest is for the numeric work
+    that follows it (the witness search inside the analysis is bounded by the same budget)."""
     from ..singular import PartialAnalysis, analyse
 
+    timeout = max(0.0, share * (deadline - time.monotonic()))
     with _status("analysing") as progress:
         try:
-            return analyse(mech, timeout=timeout, witness=witness, progress=progress), True
+            return analyse(mech, timeout=timeout, witness=witness, progress=progress,
+                           kcm=kcm), True
         except PartialAnalysis as err:
             click.echo(f"kcm: {err}", err=True)
             return err.analysis, False
 
 
 def _write_guard(fn, *args, **kwargs):
-    """Run a core call that writes a file; bad requests and unwritable paths → status 2."""
-    from ..assembly import AssemblyError
+    """Run a core call that writes a file; bad requests and unwritable paths → status 2,
+    out of time before anything could be shown → status 3."""
+    from ..assembly import AssemblyError, OutOfTime
 
     try:
         return fn(*args, **kwargs)
+    except OutOfTime as err:
+        _fail(str(err), 3)
     except (AssemblyError, ValueError, KeyError) as err:
         _fail(str(err).strip("'\""))
     except OSError as err:
@@ -161,14 +188,12 @@ def check(file, overrides, min_margin, fmt, timeout):
     than M, 2 bad input, 3 out of time."""
     from ..check import check_design, result_json, result_text
 
-    import time
-
-    start = time.monotonic()
+    deadline = _deadline(timeout)
     mech = load_or_exit(file)
     design = _design(mech, overrides)
-    analysis, finished = _analyse(mech, timeout, witness=False)
+    analysis, finished = _analyse(mech, deadline, witness=False, share=0.75)
     try:
-        result = check_design(mech, analysis, design, deadline=start + timeout)
+        result = check_design(mech, analysis, design, deadline=deadline)
     except (ValueError, KeyError) as err:
         _fail(str(err))
     if fmt == "json":
@@ -193,25 +218,36 @@ def check(file, overrides, min_margin, fmt, timeout):
               help="Seeded random starts for Newton.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
 @_text_or_json
-def assemble(file, inputs, overrides, starts, seed, fmt):
+@timeout_option
+def assemble(file, inputs, overrides, starts, seed, fmt, timeout):
     """Solve F = 0 for the design's values with the inputs held: every assembly mode
-    found, each with the rank of JF there (full rank c: regular)."""
-    from ..assembly import AssemblyError, assemble as assemble_core, assembly_json, assembly_text
+    found, each with the rank of JF there (full rank c: regular). Out of time: the modes
+    found so far, status 3."""
+    from ..assembly import (AssemblyError, OutOfTime, assemble as assemble_core,
+                            assembly_json, assembly_text)
     from ..kcm import compile_kcm
     from ..numeric import NumericKCM
 
+    deadline = _deadline(timeout)
     mech = load_or_exit(file)
     design = _design(mech, overrides)
     held = _pose_values(mech, inputs, "--input")
+    if not mech.mobile_links:
+        _fail("no pose parameters (the base is the only link): nothing to assemble")
     num = NumericKCM(compile_kcm(mech))
     try:
-        result = assemble_core(num, design, inputs=held, starts=starts, seed=seed)
+        result = assemble_core(num, design, inputs=held, starts=starts, seed=seed,
+                               deadline=deadline)
+    except OutOfTime as err:
+        _fail(str(err), 3)
     except AssemblyError as err:
         _fail(str(err))
     if fmt == "json":
         emit_json(assembly_json(result))
     else:
         click.echo(assembly_text(result))
+    if not result.complete:
+        raise Exit(3)
 
 
 # ------------------------------------------------------------------------------ draw
@@ -235,6 +271,7 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
     as slider blocks on their guides, the base hatched. PNG or SVG by the -o suffix."""
     from .. import draw as core
 
+    deadline = _deadline(timeout)
     path = _output(output)
     wh = _size(size)
     mech = load_or_exit(file)
@@ -242,7 +279,7 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
         if pose or overrides:
             raise click.UsageError("--witness draws the witness's own design and pose; "
                                    "it does not take --pose or --set")
-        analysis, finished = _analyse(mech, timeout, witness=True)
+        analysis, finished = _analyse(mech, deadline, witness=True, share=0.9)
         ids = [c.id for c in analysis.conditions]
         cond = next((c for c in analysis.conditions if c.id == witness), None)
         if cond is None:
@@ -259,8 +296,12 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
     design = _design(mech, overrides)
     held = _pose_values(mech, pose, "--pose")
     d = _write_guard(core.draw_configuration, mech, path, design=design, pose=held,
-                     mode=mode - 1, size=wh)
+                     mode=mode - 1, size=wh, deadline=deadline)
     click.echo(f"wrote {path} ({wh[0]}x{wh[1]})")
+    if not d.complete:
+        click.echo("kcm: the time budget ran out during the assembly: the drawing shows a "
+                   "mode found so far (numbering may differ from a full run)", err=True)
+        raise Exit(3)
 
 
 # ---------------------------------------------------------------------------- cspace
@@ -281,15 +322,23 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
               help="Continuation step (scaled units: radians, lengths / median length); "
                    "components closer than about one step count as one.")
 @_text_or_json
-def cspace(file, output, axes, sweep, overrides, size, step, fmt):
+@timeout_option
+def cspace(file, output, axes, sweep, overrides, size, step, fmt, timeout):
     """The C-space of a 1-dof mechanism, traced numerically and projected on two pose
     parameters; singular (crossing) points are marked. With --sweep, how the curve
-    changes topology as a design parameter crosses a Grashof-type condition."""
+    changes topology as a design parameter crosses a Grashof-type condition. Tracing is
+    bounded by a work budget that shrinks with the size of JF, and by --timeout: a trace
+    cut short is drawn as far as it went, status 3."""
     from .. import cspace as core
 
+    deadline = _deadline(timeout)
     path = _output(output)
     wh = _size(size)
     mech = load_or_exit(file)
+    try:
+        core.refuse_not_one_dof(mech)  # at once, from the counts: before any work
+    except core.NotOneDof as err:
+        _fail(str(err))
     design = _design(mech, overrides)
     axes_t = None
     if axes is not None:
@@ -311,18 +360,22 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt):
                                      + ", ".join(p.name for p in mech.parameters),
                                      param_hint="--sweep")
         sw = _write_guard(core.sweep_cspace, mech, param, a, b, n, path, design=design,
-                          axes=axes_t, size=wh, step=step)
+                          axes=axes_t, size=wh, step=step, deadline=deadline)
         if fmt == "json":
             emit_json(core.sweep_json(sw, path))
         else:
             click.echo(core.sweep_text(sw, path))
+        if not sw.complete:
+            raise Exit(3)
         return
     cs, used = _write_guard(core.plot_cspace, mech, path, design=design, axes=axes_t,
-                            size=wh, step=step)
+                            size=wh, step=step, deadline=deadline)
     if fmt == "json":
         emit_json(core.cspace_json(cs, used, path))
     else:
         click.echo(core.cspace_text(cs, used, path))
+    if not cs.complete:
+        raise Exit(3)
 
 
 # ---------------------------------------------------------------------------- report
@@ -336,22 +389,29 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt):
 def report(file, output, overrides, timeout):
     """One self-contained HTML page with the whole analysis: summary, graph counts, KCM,
     reduced Jacobian, conditions with witnesses, the design check and pictures."""
-    from ..htmlreport import build_report
+    from ..htmlreport import report_page
+    from ..kcm import compile_kcm
 
+    deadline = _deadline(timeout)
     if not output.lower().endswith((".html", ".htm")):
         raise click.BadParameter(f"'{output}': the report is HTML, name it *.html",
                                  param_hint="-o")
     mech = load_or_exit(file)
     design = _design(mech, overrides)
-    analysis, finished = _analyse(mech, timeout, witness=True)
-    page = _write_guard(build_report, mech, analysis, design=design, complete=finished)
+    kcm = compile_kcm(mech)
+    analysis, finished = _analyse(mech, deadline, witness=True, share=0.6, kcm=kcm)
+    page = _write_guard(report_page, mech, analysis, design=design, complete=finished,
+                        deadline=deadline, kcm=kcm)
     try:
         with open(output, "w", encoding="utf-8") as f:
-            f.write(page)
+            f.write(page.html)
     except OSError as err:
         _fail(f"cannot write {output}: {err.strerror or err}")
-    click.echo(f"wrote {output} ({len(page) // 1024} KiB)")
-    if not finished:
+    click.echo(f"wrote {output} ({len(page.html) // 1024} KiB)")
+    if not page.complete:
+        if page.skipped:
+            click.echo("kcm: the time budget ran out; not done: " + "; ".join(page.skipped),
+                       err=True)
         raise Exit(3)
 
 
