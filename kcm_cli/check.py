@@ -28,6 +28,7 @@ import sympy
 
 from .conditions import Analysis, Condition
 from .model import Mechanism
+from .printing import ordered_sstr
 
 
 @dataclass(frozen=True)
@@ -229,7 +230,7 @@ def _check_factors(cond: Condition, space: _Space, by_name,
         if x is None:
             continue
         d = float(np.linalg.norm(x - space.x0))
-        cand = Nearest(cond.id, str(expr), d, space.as_dict(x), fo, val)
+        cand = Nearest(cond.id, ordered_sstr(expr, space.names), d, space.as_dict(x), fo, val)
         if best is None or cand.distance < best.distance:
             best = cand
     on = best is not None and best.distance <= space.tol
@@ -265,7 +266,7 @@ def _check_all_of(cond: Condition, space: _Space, by_name, top: int = 2,
             continue
         d = float(np.linalg.norm(x - space.x0))
         if best is None or d < best.distance:
-            text = "; ".join(str(f.expr) for f in combo)
+            text = "; ".join(ordered_sstr(f.expr, space.names) for f in combo)
             best = Nearest(cond.id, text, d, space.as_dict(x))
     on = best is not None and best.distance <= space.tol
     if not done:

@@ -40,7 +40,7 @@ def format_option(f):
 def timeout_option(f):
     return click.option("--timeout", type=click.FloatRange(min=0.1), default=300.0,
                         show_default=True, metavar="SECONDS",
-                        help="Time budget for symbolic work; exit status 3 when exceeded.")(f)
+                        help="Time budget for the whole command; exit status 3, with what was finished, when it runs out.")(f)
 
 
 def mechanism_argument(f):
