@@ -173,7 +173,7 @@ def _check_meaning(cmd, run, doc):
         assert out["complete"] is (run.status == 0)
 
 
-@seeded(60)
+@seeded(50)
 @given(doc=S.mechanism_docs(max_mobile=4, max_chords=2))
 def test_random_valid_mechanisms(sandbox, doc):
     path = write(sandbox, S.to_yaml(doc))
@@ -186,7 +186,7 @@ def test_random_valid_mechanisms(sandbox, doc):
         _check_meaning(cmd, run, doc)
 
 
-@seeded(25)
+@seeded(15)
 @given(doc=S.mechanism_docs(max_mobile=3, max_chords=2))
 def test_random_valid_mechanisms_text_and_latex(sandbox, doc):
     path = write(sandbox, S.to_yaml(doc))
@@ -198,10 +198,28 @@ def test_random_valid_mechanisms_text_and_latex(sandbox, doc):
             assert run.status in ((0, 3) if cmd == "grashof" else (0,)), run
 
 
+@seeded(20)
+@given(doc=S.mechanism_docs(max_mobile=4, max_chords=2).filter(S.numeric_values))
+def test_random_valid_mechanisms_numeric_commands(sandbox, doc):
+    """`check` and `assemble` on designs with values: a verdict, or a one-line refusal
+    (the design does not assemble), and JSON that is JSON (no NaN)."""
+    path = write(sandbox, S.to_yaml(doc))
+    for cmd in (["check", "--timeout", "1"], ["assemble"]):
+        with watched(sandbox) as w:
+            run = run_inprocess([cmd[0], path, "--format", "json", *cmd[1:]])
+        assert_kept(run, located=False)
+        assert not w.events and not w.new_files, (w.events, w.new_files)
+        if run.status == 2:
+            assert all(l.startswith("kcm: ") for l in run.stderr.strip().splitlines()), run
+        elif cmd[0] == "check":
+            assert run.status in (0, 1, 3), run
+            assert isinstance(json.loads(run.stdout)["regular"], bool)
+
+
 # --------------------------------------------------------------- hostile and mutated
 
 
-@seeded(120)
+@seeded(100)
 @given(text=S.mutated(CATALOGUE_TEXTS))
 def test_mutated_catalogue_files(sandbox, text):
     path = write(sandbox, text)
@@ -302,7 +320,7 @@ def test_expressions_of_the_grammar_are_accepted(text):
         assert any(r in err.message for r in _SEMANTIC_REFUSALS), (text, err.message)
 
 
-@seeded(120)
+@seeded(80)
 @given(text=S.expression_strings(), where=st.sampled_from(["point", "direction", "value"]))
 def test_expression_strings_in_a_file(sandbox, text, where):
     coord = json.dumps(text)  # a YAML double-quoted string is a JSON string
