@@ -85,6 +85,21 @@ def screen(factors: Sequence[sympy.Expr]) -> Tuple[List[sympy.Expr], List[Tuple[
     return kept, dropped
 
 
+def _tidy(factors: Sequence[sympy.Expr]) -> List[sympy.Expr]:
+    """Integer contents divided out (2*a - 2*b → a - b), each factor once up to sign."""
+    out, seen = [], set()
+    for f in factors:
+        if not f.is_number:
+            content, rest = f.as_content_primitive()
+            if content.is_Integer and content > 1:
+                f = sympy.expand(rest)
+        key = frozenset({f, sympy.expand(-f)})
+        if key not in seen:
+            seen.add(key)
+            out.append(f)
+    return out
+
+
 def _sign(term: sympy.Expr) -> int:
     """+1 / −1 when the assumptions fix the sign of a term, else 0."""
     coeff, rest = term.as_coeff_Mul()
@@ -150,7 +165,7 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
     if any(e.is_number for _, e in ls.parallel):
         return None, f"loop {'-'.join(ls.walk.joints)} carries no self-stress: a link's two " \
                      "slides are not parallel"
-    kept, dropped = screen(ls.factors)
+    kept, dropped = screen(_tidy(ls.factors))
     if not kept:
         return None, (f"loop {'-'.join(ls.walk.joints)} is never loaded: no factor of "
                       f"{ls.compact} can vanish ({dropped[0][1] if dropped else 'none'})")
@@ -413,6 +428,9 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
         raise partial(str(e)) from None
     if not sups:
         notes.append("no loop can carry a self-stress: the C-space is never singular")
+    if kcm.c == kcm.p:
+        notes.append("a structure (μ = 0): its configurations are isolated points, singular "
+                     "where a listed condition holds")
     if kcm.c > kcm.p:
         notes.append(f"over-constrained: c = {kcm.c} > p = {kcm.p}, so JF has corank at least "
                      f"{kcm.c - kcm.p} everywhere: every configuration, where the mechanism "
