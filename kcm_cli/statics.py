@@ -70,13 +70,18 @@ def arm(mech: Mechanism, link: str, a: Joint, b: Joint) -> Arm:
         r1, r2 = a.direction_on(link), b.direction_on(link)
         gap = (pb[0] - pa[0], pb[1] - pa[1])
         rho = sympy.expand(cross(gap, r1)) / length(r1)
-        return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if has_root(rho) else rho), perp(r1),
+        return Arm(link, (a.name, b.name), _signless(rho), perp(r1),
                    parallel=sympy.expand(cross(r1, r2)))
     rj, pj = (a, b) if a.type is JointType.R else (b, a)
     c, q, r = rj.point_on(link), pj.point_on(link), pj.direction_on(link)
     # Distance from the R centre to the slide line; ℓ runs along the slide's normal.
     rho = sympy.expand(cross((c[0] - q[0], c[1] - q[1]), r)) / length(r)
-    return Arm(link, (a.name, b.name), positive_form(sympy.cancel(rho) if has_root(rho) else rho), perp(r))
+    return Arm(link, (a.name, b.name), _signless(rho), perp(r))
+
+
+def _signless(rho: sympy.Expr) -> sympy.Expr:
+    """A distance divided by |r|: cancel the root when there is one, sign dropped."""
+    return positive_form(sympy.cancel(rho) if has_root(rho) else rho)
 
 
 def arms_along(mech: Mechanism, walk: Chain, closed: bool) -> List[Arm]:
