@@ -269,10 +269,7 @@ def _check_all_of(cond: Condition, space: _Space, by_name, top: int = 2,
             text = "; ".join(ordered_sstr(f.expr, space.names) for f in combo)
             best = Nearest(cond.id, text, d, space.as_dict(x))
     on = best is not None and best.distance <= space.tol
-    if not done:
-        note = "partly checked: the time budget ran out"
-    else:
-        note = "" if best else "no real design on the simultaneous set was reached"
+    note = _note(done, best, "no real design on the simultaneous set was reached")
     return ConditionCheck(cond.id, cond.corank, "all_of", on, best, note, done)
 
 
@@ -374,11 +371,15 @@ def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
         if best is None or d < best.distance:
             best = Nearest(cond.id, "; ".join(map(str, eqs)), d, space.as_dict(z[:n]))
     on = best is not None and best.distance <= space.tol
-    if not done:
-        note = "partly checked: the time budget ran out"
-    else:
-        note = "" if best else "no real solution of the system was reached"
+    note = _note(done, best, "no real solution of the system was reached")
     return ConditionCheck(cond.id, cond.corank, "system", on, best, note, done)
+
+
+def _note(done: bool, best: Optional[Nearest], unreached: str) -> str:
+    """What a search-based check says about itself: cut short, nothing reached, or nothing."""
+    if not done:
+        return "partly checked: the time budget ran out"
+    return "" if best else unreached
 
 
 def _late(deadline: Optional[float]) -> bool:

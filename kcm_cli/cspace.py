@@ -148,6 +148,15 @@ def _components_text(cs: CSpace) -> str:
     return f"{cs.n_components}{'' if cs.complete else '+'} component(s)"
 
 
+def _prepare(mech: Mechanism, kcm: Optional[KCM], axes: Optional[Sequence[str]]):
+    """Refuse μ ≠ 1 before any work, then the compiled and numeric KCM, axes checked."""
+    refuse_not_one_dof(mech)
+    kcm = kcm or compile_kcm(mech)
+    if axes is not None:
+        check_axes(kcm.pose.names, axes)
+    return kcm, NumericKCM(kcm)
+
+
 def plot_cspace(mech: Mechanism, path: str, design: Optional[Dict] = None,
                 axes: Optional[Sequence[str]] = None, size: Tuple[int, int] = DEFAULT_SIZE,
                 kcm: Optional[KCM] = None, step: float = 0.05,
@@ -158,11 +167,7 @@ def plot_cspace(mech: Mechanism, path: str, design: Optional[Dict] = None,
     bounded by its work budget and the `time.monotonic()` `deadline` (see `trace_cspace`):
     a trace cut short is drawn as far as it went, with `complete=False`."""
     output_kind(path)
-    refuse_not_one_dof(mech)
-    kcm = kcm or compile_kcm(mech)
-    num = NumericKCM(kcm)
-    if axes is not None:
-        check_axes(kcm.pose.names, axes)
+    kcm, num = _prepare(mech, kcm, axes)
     cs = trace_cspace(num, design, step=step, deadline=deadline)
     axes = tuple(axes) if axes is not None else default_axes(cs)
     fig = pyplot_free_figure(size)
@@ -193,11 +198,7 @@ def sweep_cspace(mech: Mechanism, parameter: str, a: float, b: float, n: int,
                          + ", ".join(names))
     if path is not None:
         output_kind(path)
-    refuse_not_one_dof(mech)
-    kcm = kcm or compile_kcm(mech)
-    num = NumericKCM(kcm)
-    if axes is not None:
-        check_axes(kcm.pose.names, axes)
+    kcm, num = _prepare(mech, kcm, axes)
     values = tuple(float(v) for v in np.linspace(a, b, n)) if n > 1 else (float(a),)
     spaces = []
     for v in values:
