@@ -215,7 +215,7 @@ def chain_yaml(n: int) -> str:
 def _builtin(name):
     """In-memory copies of catalogue mechanisms, used only when the file or loader is absent."""
     import sympy
-    from kcm_cli.model import Joint, JointType, Link, Mechanism, Parameter
+    from kcm_cli.io.model import Joint, JointType, Link, Mechanism, Parameter
 
     Z, O = sympy.Integer(0), sympy.Integer(1)
 
@@ -279,7 +279,7 @@ def load(source: str):
         if m is None:
             raise SystemExit(f"no built-in mechanism {source}")
         return m
-    from kcm_cli.loader import load_mechanism
+    from kcm_cli.io.loader import load_mechanism
     return load_mechanism(source)
 
 
@@ -386,7 +386,7 @@ def _polynomial_system(kcm_eqs, jac_vars, signs, mech) -> System:
 
 def build_system(spec) -> System:
     """The system of one benchmark case (`variant`: raw, presolved or loop)."""
-    from kcm_cli.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
 
     mech = load(spec["source"])
     kcm = compile_kcm(mech)
@@ -414,8 +414,8 @@ def _raw_loop(mech):
     import dataclasses
 
     import sympy
-    from kcm_cli.graph import build_graph
-    from kcm_cli.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.graph import build_graph
+    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
 
     loop = build_graph(mech).loops[0]
     sub = dataclasses.replace(

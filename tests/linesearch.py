@@ -24,8 +24,8 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 from scipy.optimize import least_squares
 
-from kcm_cli.kcm import KCM
-from kcm_cli.numeric import NumericKCM
+from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.numeric.lambdified import NumericKCM
 
 
 @dataclass(frozen=True)

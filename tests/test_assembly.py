@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from kcm_cli import cli
-from kcm_cli.assembly import (AssemblyError, NotOneDof, angle_mask, assemble, pose_difference,
+from kcm_cli.numeric.assembly import (AssemblyError, NotOneDof, angle_mask, assemble, pose_difference,
                               singular_point, trace_cspace)
-from kcm_cli.kcm import compile_kcm
-from kcm_cli.loader import load_mechanism
-from kcm_cli.numeric import NumericKCM
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.io.loader import load_mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
 
 ROOT = Path(__file__).resolve().parents[1]
 MECH = ROOT / "mechanisms"
@@ -224,7 +224,7 @@ def test_base_only_nothing_to_assemble(tmp_path, capsys):
 
 
 def test_design_not_finite_at_set_values(tmp_path, capsys):
-    from kcm_cli.assembly import design_problems
+    from kcm_cli.numeric.assembly import design_problems
 
     path = write(tmp_path, SINGULAR_AT_SET)
     mech = load_mechanism(path)
@@ -262,7 +262,7 @@ def test_many_links_assemble_from_the_configuration_found(tmp_path):
 def test_assemble_stops_at_the_deadline(fourbar, capsys):
     import time
 
-    from kcm_cli.assembly import OutOfTime
+    from kcm_cli.numeric.assembly import OutOfTime
 
     with pytest.raises(OutOfTime, match="time budget"):
         assemble(fourbar, deadline=time.monotonic() - 1)
@@ -286,7 +286,7 @@ def test_trace_stops_at_its_work_budget(fourbar):
 def test_trace_budget_shrinks_with_size(tmp_path):
     import time
 
-    from kcm_cli.assembly import trace_work
+    from kcm_cli.numeric.assembly import trace_work
 
     num = NumericKCM(compile_kcm(load_mechanism(write(tmp_path, chained_fourbars(6)))))
     assert trace_work(num) < trace_work(numeric("fourbar")) / 10
@@ -304,7 +304,7 @@ def test_trace_stops_at_the_deadline(fourbar):
 
 
 def test_curves_meet_as_brute_force(fourbar):
-    from kcm_cli.assembly import _meeting_pairs, pose_scale
+    from kcm_cli.numeric.assembly import _meeting_pairs, pose_scale
 
     cs = trace_cspace(fourbar, {"l1": 1.9})  # two circuits, 0.93 apart (scaled)
     delta = fourbar.design_vector({"l1": 1.9})

@@ -1,4 +1,4 @@
-"""`kcm check` and `kcm_cli.check`: the verdict, the margin and the nearest singular design,
+"""`kcm check` and `kcm_cli.numeric.check`: the verdict, the margin and the nearest singular design,
 by meaning (the nearest design lies on its factor, respects the assumptions, and is a real
 singular design: its C-space has a configuration where JF drops rank)."""
 from __future__ import annotations
@@ -13,12 +13,12 @@ import sympy
 from hypothesis import given, settings, strategies as st
 
 from kcm_cli import cli
-from kcm_cli.assembly import trace_cspace
-from kcm_cli.check import check_design, result_json
-from kcm_cli.conditions import Analysis, Condition, System, Witness
-from kcm_cli.kcm import compile_kcm
-from kcm_cli.loader import load_mechanism
-from kcm_cli.numeric import NumericKCM
+from kcm_cli.numeric.assembly import trace_cspace
+from kcm_cli.numeric.check import check_design, result_json
+from kcm_cli.singular.conditions import Analysis, Condition, System, Witness
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.io.loader import load_mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
 
 ROOT = Path(__file__).resolve().parents[1]
 RRRP = str(ROOT / "mechanisms" / "rrrp.yaml")

@@ -15,9 +15,9 @@ import pytest
 import sympy
 
 from kcm_cli import cli
-from kcm_cli.conditions import Analysis, Condition, System, Witness
-from kcm_cli.kcm import compile_kcm, reduce_kcm
-from kcm_cli.loader import load_mechanism
+from kcm_cli.singular.conditions import Analysis, Condition, System, Witness
+from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.io.loader import load_mechanism
 
 ROOT = Path(__file__).resolve().parents[1]
 RRRP = str(ROOT / "mechanisms" / "rrrp.yaml")
@@ -277,7 +277,7 @@ def test_analyze_json(capsys):
     assert doc["graph"]["mobility"] == 1
     assert doc["reduced_jacobian"]["rows"] == 1
     assert doc["mechanism"]["name"] == "RRRP linkage"
-    if doc["conditions"] is not None:  # once kcm_cli.singular exists
+    if doc["conditions"] is not None:  # once kcm_cli.singular.analyse exists
         assert doc["complete"] is True
         for c in doc["conditions"]:
             for key in ("id", "corank", "support", "factors", "compact", "system",
@@ -296,14 +296,12 @@ def test_analyze_text_and_latex(capsys):
 
 
 def test_analyze_timeout_exit_3(capsys, monkeypatch):
-    import kcm_cli.commands.basic as basic
+    import kcm_cli.singular.analyse as singular
 
-    class Slow:
-        @staticmethod
-        def analyse(mech, timeout):
-            raise TimeoutError("budget spent on loop J0-J1-J2-J3")
+    def slow(mech, timeout):
+        raise TimeoutError("budget spent on loop J0-J1-J2-J3")
 
-    monkeypatch.setattr(basic, "_singular_module", lambda: Slow)
+    monkeypatch.setattr(singular, "analyse", slow)
     code, out, _ = kcm(capsys, "analyze", RRRP, "--timeout", "1")
     assert code == 3 and "KCM of" in out and "Stopped" in out
     code, out, _ = kcm(capsys, "analyze", RRRP, "--timeout", "1", "--format", "json")

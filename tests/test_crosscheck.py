@@ -19,10 +19,10 @@ import pytest
 
 import linesearch
 from clirun import CATALOGUE
-from kcm_cli.kcm import compile_kcm
-from kcm_cli.loader import load_mechanism
-from kcm_cli.numeric import NumericKCM
-from kcm_cli.singular import analyse
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.io.loader import load_mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.singular.analyse import analyse
 
 FILES = sorted(CATALOGUE.glob("*.yaml"))
 LINES, STARTS, SEED = 3, 8, 2024

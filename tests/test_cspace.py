@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from kcm_cli import cli
-from kcm_cli.cspace import parse_sweep, plot_cspace, sweep_cspace
-from kcm_cli.loader import load_mechanism
+from kcm_cli.report.cspace_plot import parse_sweep, plot_cspace, sweep_cspace
+from kcm_cli.io.loader import load_mechanism
 
 ROOT = Path(__file__).resolve().parents[1]
 MECH = ROOT / "mechanisms"
@@ -120,7 +120,7 @@ joints:
                "points, nothing to trace"),
 ])
 def test_no_curve_to_trace_refused_at_once(capsys, tmp_path, monkeypatch, text, words):
-    import kcm_cli.cspace as core
+    import kcm_cli.report.cspace_plot as core
 
     def no_compiling(*a, **k):
         raise AssertionError("compiled a mechanism that has nothing to trace")
@@ -159,6 +159,6 @@ def test_sweep_stops_at_the_deadline():
     mech = load_mechanism(FOURBAR)
     sw = sweep_cspace(mech, "l1", 1.0, 2.5, 4, deadline=time.monotonic() - 1)
     assert len(sw.values) == 1 and sw.requested == 4 and not sw.complete
-    from kcm_cli.cspace import sweep_text
+    from kcm_cli.report.cspace_plot import sweep_text
 
     assert "time budget ran out after 1 of 4 designs" in sweep_text(sw, None)

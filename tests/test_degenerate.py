@@ -24,10 +24,10 @@ import sympy
 import linesearch
 import strategies as S
 from clirun import CORPUS, LOCATED, problems, run_inprocess, run_subprocess
-from kcm_cli.kcm import compile_kcm, reduce_kcm
-from kcm_cli.loader import load_mechanism
-from kcm_cli.numeric import NumericKCM
-from kcm_cli.singular import analyse
+from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.io.loader import load_mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.singular.analyse import analyse
 
 
 def corpus(stem: str) -> str:

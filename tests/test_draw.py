@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from kcm_cli import cli
-from kcm_cli.conditions import Condition, Witness
-from kcm_cli.draw import Geometry, draw_configuration, draw_singular, draw_witness, reactions
-from kcm_cli.assembly import self_stress
-from kcm_cli.kcm import compile_kcm
-from kcm_cli.loader import load_mechanism
-from kcm_cli.numeric import NumericKCM
+from kcm_cli.singular.conditions import Condition, Witness
+from kcm_cli.report.draw import Geometry, draw_configuration, draw_singular, draw_witness, reactions
+from kcm_cli.numeric.assembly import self_stress
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.io.loader import load_mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
 
 ROOT = Path(__file__).resolve().parents[1]
 MECH = ROOT / "mechanisms"
@@ -126,7 +126,7 @@ def test_3rpr_loop_witness_picture(tmp_path):
     mech = load_mechanism(str(MECH / "3rpr.yaml"))
     kcm_ = compile_kcm(mech)
     num = NumericKCM(kcm_)
-    from kcm_cli.assembly import singular_point, solve_all, angle_mask
+    from kcm_cli.numeric.assembly import singular_point, solve_all, angle_mask
 
     # Design on d1 + d4 − b1 + d2 + d5 + a1 = 0 (one of Eq. 19's factors), then a singular
     # configuration by refinement from the collinear guess.
@@ -179,7 +179,7 @@ def test_base_only_nothing_to_draw(capsys, tmp_path):
 def test_draw_out_of_time_exits_3(capsys, tmp_path):
     import time
 
-    from kcm_cli.assembly import OutOfTime
+    from kcm_cli.numeric.assembly import OutOfTime
 
     mech = load_mechanism(str(MECH / "fourbar.yaml"))
     with pytest.raises(OutOfTime):

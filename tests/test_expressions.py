@@ -6,7 +6,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kcm_cli.expressions import (MAX_LENGTH, ExpressionError, UndeclaredSymbolError,
+from kcm_cli.io.expressions import (MAX_LENGTH, ExpressionError, UndeclaredSymbolError,
                                  parse_expression, parse_number)
 
 a = sympy.Symbol("a", positive=True)

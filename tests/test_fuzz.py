@@ -32,9 +32,9 @@ from hypothesis import strategies as st
 import strategies as S
 from clirun import (CATALOGUE, CORPUS, LOCATED, problems, run_forked_many, run_inprocess,
                     run_subprocess)
-from kcm_cli.expressions import ExpressionError, parse_expression
-from kcm_cli.loader import load_mechanism_text
-from kcm_cli.model import MechanismError
+from kcm_cli.io.expressions import ExpressionError, parse_expression
+from kcm_cli.io.loader import load_mechanism_text
+from kcm_cli.io.model import MechanismError
 
 
 def seeded(n: int):

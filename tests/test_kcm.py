@@ -15,9 +15,9 @@ import pytest
 import sympy
 from hypothesis import given, settings, strategies as st
 
-from kcm_cli.kcm import compile_kcm, reduce_kcm
-from kcm_cli.loader import load_mechanism
-from kcm_cli.numeric import NumericKCM
+from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.io.loader import load_mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
 
 ROOT = Path(__file__).resolve().parents[1]
 RTOL = 1e-8

@@ -12,8 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import least_squares
 
-from kcm_cli.loader import MAX_BYTES, format_problems, load_mechanism, load_mechanism_text
-from kcm_cli.model import JointType, Mechanism, MechanismError, pose_names
+from kcm_cli.io.loader import MAX_BYTES, format_problems, load_mechanism, load_mechanism_text
+from kcm_cli.io.model import JointType, Mechanism, MechanismError, pose_names
 
 ROOT = Path(__file__).resolve().parent.parent
 CATALOGUE = sorted((ROOT / "mechanisms").glob("*.yaml"))

@@ -110,9 +110,9 @@ def test_base_only_report(capsys, tmp_path):
 def test_report_past_the_deadline_is_incomplete_but_written():
     import time
 
-    from kcm_cli.htmlreport import report_page
-    from kcm_cli.loader import load_mechanism
-    from kcm_cli.singular import analyse
+    from kcm_cli.report.html import report_page
+    from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.singular.analyse import analyse
 
     mech = load_mechanism(str(MECH / "fourbar.yaml"))
     analysis = analyse(mech)

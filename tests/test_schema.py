@@ -17,8 +17,8 @@ import jsonschema
 import pytest
 import yaml
 
-from kcm_cli import loader
-from kcm_cli.schema import schema
+from kcm_cli.io import loader
+from kcm_cli.io.schema import schema
 
 ROOT = Path(__file__).resolve().parent.parent
 CATALOGUE = sorted((ROOT / "mechanisms").glob("*.yaml"))
@@ -49,8 +49,8 @@ def test_schema_is_a_fresh_copy():
 
 def test_schema_is_package_data():
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert "*.json" in config["tool"]["setuptools"]["package-data"]["kcm_cli"]
-    assert (ROOT / "kcm_cli" / "mechanism.schema.json").is_file()
+    assert "*.json" in config["tool"]["setuptools"]["package-data"]["kcm_cli.io"]
+    assert (ROOT / "kcm_cli" / "io" / "mechanism.schema.json").is_file()
 
 
 def test_every_key_is_described_for_editors():
@@ -115,6 +115,6 @@ def test_most_bad_files_are_expressible():
 def test_check_jsonschema_accepts_the_catalogue():
     """What a user's CI would run (README): the schema file against the catalogue."""
     result = subprocess.run(
-        ["check-jsonschema", "--schemafile", str(ROOT / "kcm_cli" / "mechanism.schema.json"),
+        ["check-jsonschema", "--schemafile", str(ROOT / "kcm_cli" / "io" / "mechanism.schema.json"),
          *map(str, CATALOGUE)], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stdout + result.stderr

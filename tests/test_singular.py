@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 import sympy
 
-from kcm_cli.kcm import compile_kcm
-from kcm_cli.loader import load_mechanism, load_mechanism_text
-from kcm_cli.numeric import NumericKCM
-from kcm_cli.singular import PartialAnalysis, analyse
-from kcm_cli.witness import witness_for
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.io.loader import load_mechanism, load_mechanism_text
+from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.singular.analyse import PartialAnalysis, analyse
+from kcm_cli.numeric.witness import witness_for
 
 CATALOGUE = pathlib.Path(__file__).resolve().parent.parent / "mechanisms"
 
@@ -192,8 +192,8 @@ def test_budget_exhausted_gives_what_finished():
 def test_groebner_elimination_of_the_reduced_system_agrees(name):
     """A second derivation by a different road: lex Gröbner elimination of the reduced
     singular system gives exactly the factors statics found (kept and dropped)."""
-    from kcm_cli.eliminate import agrees, eliminate
-    from kcm_cli.kcm import reduce_kcm
+    from kcm_cli.singular.crosscheck import agrees, eliminate
+    from kcm_cli.kinematics.kcm import reduce_kcm
 
     mech = load(name)
     e = eliminate(reduce_kcm(compile_kcm(mech)), timeout=60)
@@ -209,8 +209,8 @@ def test_pose_conditions_hold_at_the_witnesses():
     angles satisfy the printed relations mod π, and the slides sit at their extremes."""
     import re
 
-    from kcm_cli.statics import loop_statics
-    from kcm_cli.supports import supports, walk_loop
+    from kcm_cli.singular.statics import loop_statics
+    from kcm_cli.singular.supports import supports, walk_loop
 
     for name in ("rrrp", "3rpr"):
         mech = load(name)

@@ -103,7 +103,7 @@ def write(fmt: str, document, file=None) -> None:
     elif fmt == "latex":
         file.write(document if document.endswith("\n") else document + "\n")
     else:
-        from .text import console
+        from kcm_cli.report.text import console
 
         console(file).print(document)
     file.flush()

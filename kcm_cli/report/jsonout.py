@@ -12,7 +12,7 @@ from typing import Dict, Iterable, List, Optional, Sequence
 
 import sympy
 
-from . import names as _names
+from kcm_cli.report import names as _names
 
 
 def expr(e) -> str:

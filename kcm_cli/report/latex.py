@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 from typing import Dict, List, Sequence
 
-from . import names as _names
+from kcm_cli.report import names as _names
 
 
 def _label(name: str, what: str) -> str:
@@ -122,7 +122,7 @@ def reduced(red, evaluation=None, simplify: bool = False) -> str:
     for pv in red.pivots:
         lines.append(_comment(f"eliminated {pv.variable.name} = {pv.value} (joint {pv.joint})"))
     for b in red.branches:
-        from .jsonout import branch_relation
+        from kcm_cli.report.jsonout import branch_relation
 
         lines.append(_comment(f"joint {b.joint}: {branch_relation(red, b)}, "
                               f"{b.sign.name} = (-1)^n"))

@@ -10,7 +10,7 @@ from typing import Dict, Iterable, List, Sequence
 
 import sympy
 
-from ..printing import ordered_sstr  # noqa: F401  (re-exported for the reporters)
+from kcm_cli.io.printing import ordered_sstr  # noqa: F401  (re-exported for the reporters)
 
 ROW_KINDS = {"R": ("x", "y"), "P": ("dir", "line")}
 

@@ -15,8 +15,8 @@ from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 
-from . import names as _names
-from .jsonout import branch_relation
+from kcm_cli.report import names as _names
+from kcm_cli.report.jsonout import branch_relation
 
 
 def console(file=None) -> Console:

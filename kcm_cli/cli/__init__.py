@@ -10,7 +10,7 @@ import sys
 
 import click
 
-from .commands import common
+from kcm_cli.cli import common
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -22,7 +22,7 @@ def main_group():
 
 def _register():
     # Imported here so that `kcm --help` lists every command; each module adds its own.
-    from .commands import basic, design, singular  # noqa: F401
+    from kcm_cli.cli import basic, design, singular  # noqa: F401
 
     for module in (basic, design, singular):
         for cmd in getattr(module, "COMMANDS", ()):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from itertools import combinations
 from typing import Dict, List, Optional, Tuple
 
-from .model import Mechanism
+from kcm_cli.io.model import Mechanism
 
 MAX_CHAINS = 16  # 2^16 subsets at most; beyond that the enumeration is reported incomplete
 

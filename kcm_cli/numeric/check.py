@@ -26,9 +26,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import sympy
 
-from .conditions import Analysis, Condition
-from .model import Mechanism
-from .printing import ordered_sstr
+from kcm_cli.singular.conditions import Analysis, Condition
+from kcm_cli.io.model import Mechanism
+from kcm_cli.io.printing import ordered_sstr
 
 
 @dataclass(frozen=True)

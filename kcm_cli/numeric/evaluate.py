@@ -11,7 +11,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import sympy
 
-from .kcm import KCM, Reduction
+from kcm_cli.kinematics.kcm import KCM, Reduction
 
 RTOL = 1e-9  # the rank rule of numeric.NumericKCM.rank: σ > RTOL · max(σ_max, 1)
 

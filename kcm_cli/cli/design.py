@@ -20,7 +20,7 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import click
 
-from .common import (Exit, emit_json, load_or_exit, mechanism_argument, parse_assignments,
+from kcm_cli.cli.common import (Exit, emit_json, load_or_exit, mechanism_argument, parse_assignments,
                      timeout_option)
 
 _SIZE = re.compile(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
@@ -52,7 +52,7 @@ def _design(mech, overrides: Sequence[str]) -> Optional[Dict[str, float]]:
                                      param_hint="--set")
         if p.nonzero and v is not None and v == 0:
             raise click.BadParameter(f"{p.name} is declared nonzero, got 0", param_hint="--set")
-    from ..assembly import design_problems
+    from kcm_cli.numeric.assembly import design_problems
 
     # The loader refuses coordinates that are not finite or not real at the file's values;
     # --set can still reach such a design (1/(l1 - l2) with l1 = l2).
@@ -65,7 +65,7 @@ def _design(mech, overrides: Sequence[str]) -> Optional[Dict[str, float]]:
 
 
 def _pose_values(mech, texts: Sequence[str], option: str) -> Optional[Dict[str, float]]:
-    from ..model import pose_names
+    from kcm_cli.io.model import pose_names
 
     values = parse_assignments(texts, option) if texts else {}
     names = [n for l in mech.mobile_links for n in pose_names(l)]
@@ -89,7 +89,7 @@ def _size(text: str) -> Tuple[int, int]:
 
 
 def _output(path: str) -> str:
-    from ..draw import output_kind
+    from kcm_cli.report.draw import output_kind
 
     try:
         output_kind(path)
@@ -142,7 +142,7 @@ def _analyse(mech, deadline: float, witness: bool, share: float = 1.0, kcm=None)
 
     It may use `share` of the time left before `deadline`: the rest is for the numeric work
     that follows it (the witness search inside the analysis is bounded by the same budget)."""
-    from ..singular import PartialAnalysis, analyse
+    from kcm_cli.singular.analyse import PartialAnalysis, analyse
 
     timeout = max(0.0, share * (deadline - time.monotonic()))
     with _status("analysing") as progress:
@@ -157,7 +157,7 @@ def _analyse(mech, deadline: float, witness: bool, share: float = 1.0, kcm=None)
 def _write_guard(fn, *args, **kwargs):
     """Run a core call that writes a file; bad requests and unwritable paths → status 2,
     out of time before anything could be shown → status 3."""
-    from ..assembly import AssemblyError, OutOfTime
+    from kcm_cli.numeric.assembly import AssemblyError, OutOfTime
 
     try:
         return fn(*args, **kwargs)
@@ -186,7 +186,7 @@ def check(file, overrides, min_margin, fmt, timeout):
     against every Grashof-type condition; prints the nearest singular design and the margin
     (design-space distance to it). Exit 0 regular with margin ≥ M, 1 singular or closer
     than M, 2 bad input, 3 out of time."""
-    from ..check import check_design, result_json, result_text
+    from kcm_cli.numeric.check import check_design, result_json, result_text
 
     deadline = _deadline(timeout)
     mech = load_or_exit(file)
@@ -223,10 +223,10 @@ def assemble(file, inputs, overrides, starts, seed, fmt, timeout):
     """Solve F = 0 for the design's values with the inputs held: every assembly mode
     found, each with the rank of JF there (full rank c: regular). Out of time: the modes
     found so far, status 3."""
-    from ..assembly import (AssemblyError, OutOfTime, assemble as assemble_core,
+    from kcm_cli.numeric.assembly import (AssemblyError, OutOfTime, assemble as assemble_core,
                             assembly_json, assembly_text)
-    from ..kcm import compile_kcm
-    from ..numeric import NumericKCM
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.numeric.lambdified import NumericKCM
 
     deadline = _deadline(timeout)
     mech = load_or_exit(file)
@@ -269,7 +269,7 @@ def assemble(file, inputs, overrides, starts, seed, fmt, timeout):
 def draw(file, output, witness, pose, mode, overrides, size, timeout):
     """A drawing of the mechanism: links as bars or plates, R joints as circles, P joints
     as slider blocks on their guides, the base hatched. PNG or SVG by the -o suffix."""
-    from .. import draw as core
+    from kcm_cli.report import draw as core
 
     deadline = _deadline(timeout)
     path = _output(output)
@@ -329,7 +329,7 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt, timeout):
     changes topology as a design parameter crosses a Grashof-type condition. Tracing is
     bounded by a work budget that shrinks with the size of JF, and by --timeout: a trace
     cut short is drawn as far as it went, status 3."""
-    from .. import cspace as core
+    from kcm_cli.report import cspace_plot as core
 
     deadline = _deadline(timeout)
     path = _output(output)
@@ -343,7 +343,7 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt, timeout):
     axes_t = None
     if axes is not None:
         axes_t = tuple(a.strip() for a in axes.split(","))
-        from ..model import pose_names
+        from kcm_cli.io.model import pose_names
 
         names = [n for l in mech.mobile_links for n in pose_names(l)]
         try:
@@ -389,8 +389,8 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt, timeout):
 def report(file, output, overrides, timeout):
     """One self-contained HTML page with the whole analysis: summary, graph counts, KCM,
     reduced Jacobian, conditions with witnesses, the design check and pictures."""
-    from ..htmlreport import report_page
-    from ..kcm import compile_kcm
+    from kcm_cli.report.html import report_page
+    from kcm_cli.kinematics.kcm import compile_kcm
 
     deadline = _deadline(timeout)
     if not output.lower().endswith((".html", ".htm")):

@@ -10,7 +10,7 @@ from typing import Dict, List, Optional, Tuple
 
 import sympy
 
-from .model import Joint, JointType, Mechanism, pose_names
+from kcm_cli.io.model import Joint, JointType, Mechanism, pose_names
 
 
 def rotation(theta) -> sympy.Matrix:

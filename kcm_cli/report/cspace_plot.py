@@ -12,11 +12,11 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .assembly import CSpace, NotOneDof, one_dof_problem, trace_cspace
-from .draw import COLOURS, DEFAULT_SIZE, output_kind, pyplot_free_figure, save_figure
-from .kcm import KCM, compile_kcm
-from .model import Mechanism
-from .numeric import NumericKCM
+from kcm_cli.numeric.assembly import CSpace, NotOneDof, one_dof_problem, trace_cspace
+from kcm_cli.report.draw import COLOURS, DEFAULT_SIZE, output_kind, pyplot_free_figure, save_figure
+from kcm_cli.kinematics.kcm import KCM, compile_kcm
+from kcm_cli.io.model import Mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
 
 
 @dataclass(frozen=True)

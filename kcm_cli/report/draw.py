@@ -18,9 +18,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import sympy
 
-from .kcm import Frames, KCM, compile_kcm
-from .model import JointType, Mechanism
-from .numeric import NumericKCM
+from kcm_cli.kinematics.kcm import Frames, KCM, compile_kcm
+from kcm_cli.io.model import JointType, Mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
 
 DEFAULT_SIZE = (800, 600)
 COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf",
@@ -480,7 +480,7 @@ def draw_configuration(mech: Mechanism, path: str, design: Optional[Dict] = None
     The assembly stops at the `time.monotonic()` `deadline` (`assembly.OutOfTime` when
     nothing was assembled by then; `complete=False` when the modes may be incomplete).
     """
-    from .assembly import AssemblyError, OutOfTime, assemble, design_problems
+    from kcm_cli.numeric.assembly import AssemblyError, OutOfTime, assemble, design_problems
 
     output_kind(path)
     if not mech.mobile_links:
@@ -550,7 +550,7 @@ def draw_witness_figure(mech: Mechanism, condition, kcm: Optional[KCM] = None,
 
 def singular_figure(kcm, num, u, delta, size=DEFAULT_SIZE, corank=1, title=None, caption=None):
     """(Figure, λ, σ_min/σ_max) of a singular configuration with its self-stress."""
-    from .assembly import self_stress
+    from kcm_cli.numeric.assembly import self_stress
 
     u = np.asarray(u, float)
     delta = np.asarray(delta, float)

@@ -8,7 +8,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Dict, List, Tuple
 
-from .model import Mechanism
+from kcm_cli.io.model import Mechanism
 
 
 @dataclass(frozen=True)

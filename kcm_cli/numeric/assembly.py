@@ -24,7 +24,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .numeric import NumericKCM
+from kcm_cli.numeric.lambdified import NumericKCM
 
 TWO_PI = 2.0 * math.pi
 

@@ -10,7 +10,7 @@ from typing import Dict, Optional, Sequence
 import numpy as np
 import sympy
 
-from .kcm import KCM
+from kcm_cli.kinematics.kcm import KCM
 
 
 class NumericKCM:

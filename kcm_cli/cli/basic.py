@@ -6,12 +6,11 @@ plus sympy).
 """
 from __future__ import annotations
 
-import importlib
 import sys
 
 import click
 
-from .common import (Exit, format_option, load_or_exit, mechanism_argument, parse_assignments,
+from kcm_cli.cli.common import (Exit, format_option, load_or_exit, mechanism_argument, parse_assignments,
                      timeout_option)
 
 def _at_option(f):
@@ -35,7 +34,7 @@ def _simplify_option(default_help: str):
 
 
 def _emit(kind: str, fmt: str, *args, **kwargs) -> None:
-    from .. import report
+    from kcm_cli import report
 
     report.emit(kind, fmt, *args, **kwargs)
 
@@ -50,7 +49,7 @@ def graph_cmd(file, fmt):
     """The mechanism graph: loops and counts.
 
     Counts k, t, p = 3k, c = 2t, d and μ = p − c, with the Grübler–Kutzbach mobility."""
-    from ..graph import build_graph
+    from kcm_cli.kinematics.graph import build_graph
 
     mech = load_or_exit(file)
     _emit("graph", fmt, mech, build_graph(mech))
@@ -68,7 +67,7 @@ def equations_cmd(file, fmt, simplify):
 
     Two per joint in file order, on the pose parameters theta_L, x_L, y_L of the mobile
     links (the paper's Eqs. 11 and 16)."""
-    from ..kcm import compile_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm
 
     mech = load_or_exit(file)
     _emit("equations", fmt, compile_kcm(mech), simplify=bool(simplify))
@@ -95,14 +94,14 @@ def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
     design = parse_assignments(overrides, "--set") if overrides else None
     if design and values is None:
         raise click.UsageError("--set only applies together with --at")
-    from ..kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
 
     mech = load_or_exit(file)
     kcm = compile_kcm(mech)
     target = reduce_kcm(kcm) if reduced else kcm
     evaluation = None
     if values is not None:
-        from ..evaluate import evaluate_jacobian, evaluate_reduced
+        from kcm_cli.numeric.evaluate import evaluate_jacobian, evaluate_reduced
 
         try:
             evaluation = (evaluate_reduced if reduced else evaluate_jacobian)(
@@ -126,22 +125,12 @@ def schema_cmd(fmt):
     For editors (the YAML language server) and check-jsonschema."""
     import json
 
-    from ..schema import schema
+    from kcm_cli.io.schema import schema
 
     sys.stdout.write(json.dumps(schema(), indent=2) + "\n")
 
 
 # --------------------------------------------------------------------------- analyze
-
-
-def _singular_module():
-    """kcm_cli.singular when it is installed; None before part 2 exists."""
-    try:
-        return importlib.import_module("kcm_cli.singular")
-    except ModuleNotFoundError as err:
-        if err.name == "kcm_cli.singular":
-            return None
-        raise
 
 
 @click.command("analyze")
@@ -154,9 +143,10 @@ def analyze_cmd(file, fmt, timeout, simplify):
 
     The report to read first: the mechanism, its graph counts, the KCM, the reduced
     Jacobian, and the singular set with its Grashof-type conditions."""
-    from .. import report
-    from ..graph import build_graph
-    from ..kcm import compile_kcm, reduce_kcm
+    from kcm_cli import report
+    from kcm_cli.kinematics.graph import build_graph
+    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.singular.analyse import analyse
 
     if simplify is None:
         simplify = fmt != "json"
@@ -186,15 +176,11 @@ def analyze_cmd(file, fmt, timeout, simplify):
         if streamed:
             _gap(fmt)
             report.emit("reduced", fmt, stages["reduction"], simplify=simplify)
-        singular = _singular_module()
-        if singular is None:
-            notes.append("singular-set analysis not available (kcm_cli.singular missing)")
-        else:
-            stages["analysis"] = singular.analyse(mech, timeout=timeout)
-            if streamed:
-                _gap(fmt)
-                report.emit("conditions", fmt, stages["analysis"],
-                            pose_names=stages["kcm"].pose.names)
+        stages["analysis"] = analyse(mech, timeout=timeout)
+        if streamed:
+            _gap(fmt)
+            report.emit("conditions", fmt, stages["analysis"],
+                        pose_names=stages["kcm"].pose.names)
     except TimeoutError as err:
         partial = getattr(err, "analysis", None)
         if partial is not None:
@@ -230,8 +216,8 @@ def _note(fmt: str, text: str) -> None:
     if fmt == "latex":
         sys.stdout.write("% " + text + "\n")
     else:
-        from ..report import write
-        from ..report.text import T
+        from kcm_cli.report import write
+        from kcm_cli.report.text import T
 
         write("text", T(text, "bold"))
 

@@ -21,8 +21,8 @@ class Exit(Exception):
 
 def load_or_exit(path: str):
     """The mechanism in `path`, or every problem on stderr (one line each) and status 2."""
-    from ..loader import load_mechanism
-    from ..model import MechanismError
+    from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.io.model import MechanismError
 
     try:
         return load_mechanism(path)
@@ -81,7 +81,7 @@ def parse_assignments(texts: Sequence[str], option: str) -> Dict[str, float]:
     Values are numbers or constant expressions of the file grammar (pi, sqrt, ...), parsed
     by the safe parser. Raises click.BadParameter with a one-line message.
     """
-    from ..expressions import ExpressionError, parse_expression
+    from kcm_cli.io.expressions import ExpressionError, parse_expression
 
     out: Dict[str, float] = {}
     for text in texts:

@@ -17,11 +17,11 @@ from typing import Callable, List, Optional, Sequence, Tuple
 import numpy as np
 import sympy
 
-from .conditions import Condition, Witness
-from .kcm import KCM
-from .model import Mechanism
-from .numeric import NumericKCM
-from .printing import ordered_sstr
+from kcm_cli.singular.conditions import Condition, Witness
+from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.io.model import Mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.io.printing import ordered_sstr
 
 SIGMA_TOL = 1e-9  # relative smallest singular value that counts as singular
 RES_TOL = 1e-10

@@ -22,9 +22,9 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 import sympy
 
-from .conditions import Analysis, Condition
-from .kcm import compile_kcm, reduce_kcm
-from .model import Mechanism
+from kcm_cli.singular.conditions import Analysis, Condition
+from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.io.model import Mechanism
 
 MAX_FACTORS = 8  # factors rendered as formulas per condition; the rest listed as text
 MAX_LATEX = 400  # longer formulas are shown as text
@@ -174,11 +174,11 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     `design`). Past the `time.monotonic()` `deadline` the remaining numeric work is skipped,
     each skip noted on the page; `Page.complete` is False then, or when the analysis was
     incomplete (`complete=False` or `analysis.complete` False)."""
-    from .assembly import AssemblyError, OutOfTime, assemble
-    from .check import check_design
-    from .draw import figure_of
-    from .graph import build_graph
-    from .numeric import NumericKCM
+    from kcm_cli.numeric.assembly import AssemblyError, OutOfTime, assemble
+    from kcm_cli.numeric.check import check_design
+    from kcm_cli.report.draw import figure_of
+    from kcm_cli.kinematics.graph import build_graph
+    from kcm_cli.numeric.lambdified import NumericKCM
 
     _matplotlib()
     kcm = kcm or compile_kcm(mech)
@@ -346,9 +346,9 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     # C-space.
     if kcm.p - kcm.c == 1:
         parts.append("<h2>C-space</h2>")
-        from .assembly import AssemblyError, trace_cspace
-        from .cspace import _plot_space, default_axes
-        from .draw import pyplot_free_figure
+        from kcm_cli.numeric.assembly import AssemblyError, trace_cspace
+        from kcm_cli.report.cspace_plot import _plot_space, default_axes
+        from kcm_cli.report.draw import pyplot_free_figure
 
         cs = None
         if _late(deadline):
@@ -455,7 +455,7 @@ def _design_values(mech: Mechanism, design: Optional[Dict]) -> Dict[str, float]:
 
 
 def _witness_picture(mech, kcm, num, cond: Condition) -> str:
-    from .draw import draw_witness_figure
+    from kcm_cli.report.draw import draw_witness_figure
 
     esc = html.escape
     try:

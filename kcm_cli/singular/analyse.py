@@ -15,11 +15,11 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import sympy
 
-from .conditions import Analysis, Condition, System
-from .kcm import KCM, compile_kcm, cross, trig_normal
-from .model import Mechanism
-from .statics import (LoopStatics, chain_system, loop_statics, raw_system)
-from .supports import Support, supports, walk_loop
+from kcm_cli.singular.conditions import Analysis, Condition, System
+from kcm_cli.kinematics.kcm import KCM, compile_kcm, cross, trig_normal
+from kcm_cli.io.model import Mechanism
+from kcm_cli.singular.statics import (LoopStatics, chain_system, loop_statics, raw_system)
+from kcm_cli.singular.supports import Support, supports, walk_loop
 
 
 class Budget:
@@ -347,8 +347,8 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
 
 def _crosscheck(kcm: KCM, conditions: Sequence[Condition], budget: Budget) -> str:
     """Compare the corank-1 factors with a Gröbner elimination of the reduced system."""
-    from .eliminate import agrees, eliminate
-    from .kcm import reduce_kcm
+    from kcm_cli.singular.crosscheck import agrees, eliminate
+    from kcm_cli.kinematics.kcm import reduce_kcm
 
     first = [c for c in conditions if c.corank == 1]
     if any(not c.factors for c in first):
@@ -421,7 +421,7 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
             budget.check("Gröbner cross-check")
             notes.append(_crosscheck(kcm, conditions, budget))
         if witness:
-            from .witness import attach_witnesses
+            from kcm_cli.numeric.witness import attach_witnesses
 
             conditions = attach_witnesses(mech, kcm, conditions, budget, seed=seed)
     except TimeoutError as e:

@@ -26,9 +26,9 @@ import sympy
 import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from .expressions import (ExpressionError, UndeclaredSymbolError, parse_expression,
+from kcm_cli.io.expressions import (ExpressionError, UndeclaredSymbolError, parse_expression,
                           parse_number, shorten)
-from .model import Joint, JointType, Link, Mechanism, MechanismError, Parameter, Where
+from kcm_cli.io.model import Joint, JointType, Link, Mechanism, MechanismError, Parameter, Where
 
 # A mechanism file is a few kilobytes; PyYAML's pure-Python scanner needs about 0.5 s for
 # 256 KiB of anything, so that is the limit (generous, and still quick to refuse).

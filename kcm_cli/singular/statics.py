@@ -21,9 +21,9 @@ from typing import List, Optional, Sequence, Tuple
 
 import sympy
 
-from .kcm import Frames, Pose, cross, trig_normal
-from .model import Joint, JointType, Mechanism
-from .supports import Chain
+from kcm_cli.kinematics.kcm import Frames, Pose, cross, trig_normal
+from kcm_cli.io.model import Joint, JointType, Mechanism
+from kcm_cli.singular.supports import Chain
 
 
 def length(v) -> sympy.Expr:

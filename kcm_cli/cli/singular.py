@@ -11,7 +11,7 @@ import sys
 
 import click
 
-from .common import Exit, format_option, load_or_exit, mechanism_argument, timeout_option
+from kcm_cli.cli.common import Exit, format_option, load_or_exit, mechanism_argument, timeout_option
 
 
 @contextlib.contextmanager
@@ -28,9 +28,9 @@ def _status(fmt: str):
 
 def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: str,
          crosscheck: bool = False):
-    from .. import report
-    from ..kcm import compile_kcm
-    from ..singular import PartialAnalysis, analyse
+    from kcm_cli import report
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.singular.analyse import PartialAnalysis, analyse
 
     mech = load_or_exit(file)
     kcm = compile_kcm(mech)

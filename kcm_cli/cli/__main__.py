@@ -1,0 +1,4 @@
+"""`python -m kcm_cli.cli`: the `kcm` command."""
+from kcm_cli.cli import main
+
+main()

@@ -1,1 +1,0 @@
-"""The subcommands of `kcm`, one module per group; `cli.py` registers them."""
