@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 
 from kcm_cli import cli
-from kcm_cli.numeric.assembly import (AssemblyError, NotOneDof, angle_mask, assemble, pose_difference,
-                              singular_point, trace_cspace)
+from kcm_cli.deadline import Deadline
+from kcm_cli.numeric.assembly import (AssemblyError, angle_mask, assemble, pose_difference,
+                                      singular_point)
+from kcm_cli.numeric.cspace import NotOneDof, trace_cspace
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
@@ -224,7 +226,7 @@ def test_base_only_nothing_to_assemble(tmp_path, capsys):
 
 
 def test_design_not_finite_at_set_values(tmp_path, capsys):
-    from kcm_cli.numeric.assembly import design_problems
+    from kcm_cli.io.design import design_problems
 
     path = write(tmp_path, SINGULAR_AT_SET)
     mech = load_mechanism(path)
@@ -262,11 +264,11 @@ def test_many_links_assemble_from_the_configuration_found(tmp_path):
 def test_assemble_stops_at_the_deadline(fourbar, capsys):
     import time
 
-    from kcm_cli.numeric.assembly import OutOfTime
+    from kcm_cli.deadline import OutOfTime
 
     with pytest.raises(OutOfTime, match="time budget"):
-        assemble(fourbar, deadline=time.monotonic() - 1)
-    a = assemble(fourbar, inputs={"theta_crank": 0.3}, deadline=time.monotonic() - 1)
+        assemble(fourbar, deadline=Deadline(-1))
+    a = assemble(fourbar, inputs={"theta_crank": 0.3}, deadline=Deadline(-1))
     assert not a.complete and not a.modes and "time budget" in a.notes[-1]
     code, out, err = kcm(capsys, "assemble", str(MECH / "fourbar.yaml"), "--timeout", "0.1",
                          "--input", "theta_crank=0.3", "--format", "json")
@@ -286,7 +288,7 @@ def test_trace_stops_at_its_work_budget(fourbar):
 def test_trace_budget_shrinks_with_size(tmp_path):
     import time
 
-    from kcm_cli.numeric.assembly import trace_work
+    from kcm_cli.numeric.cspace import trace_work
 
     num = NumericKCM(compile_kcm(load_mechanism(write(tmp_path, chained_fourbars(6)))))
     assert trace_work(num) < trace_work(numeric("fourbar")) / 10
@@ -299,12 +301,13 @@ def test_trace_budget_shrinks_with_size(tmp_path):
 def test_trace_stops_at_the_deadline(fourbar):
     import time
 
-    cs = trace_cspace(fourbar, deadline=time.monotonic() - 1)
+    cs = trace_cspace(fourbar, deadline=Deadline(-1))
     assert not cs.complete and not cs.curves and "time budget" in cs.notes[0]
 
 
 def test_curves_meet_as_brute_force(fourbar):
-    from kcm_cli.numeric.assembly import _meeting_pairs, pose_scale
+    from kcm_cli.numeric.assembly import pose_scale
+    from kcm_cli.numeric.cspace import _meeting_pairs
 
     cs = trace_cspace(fourbar, {"l1": 1.9})  # two circuits, 0.93 apart (scaled)
     delta = fourbar.design_vector({"l1": 1.9})

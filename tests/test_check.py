@@ -13,8 +13,10 @@ import sympy
 from hypothesis import given, settings, strategies as st
 
 from kcm_cli import cli
-from kcm_cli.numeric.assembly import trace_cspace
-from kcm_cli.numeric.check import check_design, result_json
+from kcm_cli.deadline import Deadline
+from kcm_cli.numeric.check import check_design
+from kcm_cli.numeric.cspace import trace_cspace
+from kcm_cli.report.jsonout import check as result_json
 from kcm_cli.singular.conditions import Analysis, Condition, System, Witness
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism
@@ -226,7 +228,7 @@ def test_check_stops_at_the_deadline(rrrp):
     import time
 
     an = loop_analysis(rrrp, ["d0", "l1", "l2", "d3"])
-    r = check_design(rrrp, an, deadline=time.monotonic() - 1)
+    r = check_design(rrrp, an, deadline=Deadline(-1))
     assert not r.complete and r.nearest is None
     assert r.conditions[0].note == "not checked: the time budget ran out"
     assert result_json(r)["complete"] is False

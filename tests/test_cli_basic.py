@@ -298,7 +298,7 @@ def test_analyze_text_and_latex(capsys):
 def test_analyze_timeout_exit_3(capsys, monkeypatch):
     import kcm_cli.singular.analyse as singular
 
-    def slow(mech, timeout):
+    def slow(mech, **kw):
         raise TimeoutError("budget spent on loop J0-J1-J2-J3")
 
     monkeypatch.setattr(singular, "analyse", slow)

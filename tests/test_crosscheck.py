@@ -8,7 +8,7 @@ For every catalogue mechanism:
   relative), all of an `all_of`, or an implicit `system` solvable at that design (solved for
   its unknowns from the found configuration and self-stress);
 - **none spurious**: every reported corank-1 condition has a numerical witness
-  (`analyse(mech, witness=True)`: found, σ_min ≤ 1e-9 relative).
+  (`attach_witnesses(analyse(mech), mech)`: found, σ_min ≤ 1e-9 relative).
 """
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.singular.analyse import analyse
+from kcm_cli.numeric.witness import attach_witnesses
 
 FILES = sorted(CATALOGUE.glob("*.yaml"))
 LINES, STARTS, SEED = 3, 8, 2024
@@ -37,7 +38,7 @@ def analysed():
     def get(path: Path):
         if path not in cache:
             mech = load_mechanism(path)
-            cache[path] = (mech, compile_kcm(mech), analyse(mech, witness=True))
+            cache[path] = (mech, compile_kcm(mech), attach_witnesses(analyse(mech), mech))
         return cache[path]
 
     return get

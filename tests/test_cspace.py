@@ -6,10 +6,14 @@ import json
 import struct
 from pathlib import Path
 
+import click
 import pytest
 
 from kcm_cli import cli
-from kcm_cli.report.cspace_plot import parse_sweep, plot_cspace, sweep_cspace
+from kcm_cli.cli.design import _parse_sweep as parse_sweep
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.numeric.cspace import default_axes, sweep_cspace, trace_cspace
+from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.io.loader import load_mechanism
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,7 +77,8 @@ def test_slider_crank_components():
 
 def test_default_axes_move(tmp_path):
     mech = load_mechanism(str(MECH / "rrrp.yaml"))
-    cs, axes = plot_cspace(mech, str(tmp_path / "r.png"), design={"d3": 0.3})
+    cs = trace_cspace(NumericKCM(compile_kcm(mech)), design={"d3": 0.3})
+    axes = default_axes(cs)
     assert axes == ("theta_link1", "theta_link2")  # theta_link3 is constant (0 or π)
     assert cs.residual <= 1e-9
 
@@ -81,7 +86,7 @@ def test_default_axes_move(tmp_path):
 def test_parse_sweep():
     assert parse_sweep("l1=1:3:5") == ("l1", 1.0, 3.0, 5)
     for bad in ("l1", "l1=1:3", "=1:2:3", "l1=a:b:c", "l1=1:2:0"):
-        with pytest.raises(ValueError):
+        with pytest.raises(click.BadParameter):
             parse_sweep(bad)
 
 
@@ -120,7 +125,7 @@ joints:
                "points, nothing to trace"),
 ])
 def test_no_curve_to_trace_refused_at_once(capsys, tmp_path, monkeypatch, text, words):
-    import kcm_cli.report.cspace_plot as core
+    import kcm_cli.kinematics.kcm as core
 
     def no_compiling(*a, **k):
         raise AssertionError("compiled a mechanism that has nothing to trace")
@@ -154,11 +159,11 @@ def test_out_of_time_draws_what_it_has_and_exits_3(capsys, tmp_path):
 
 
 def test_sweep_stops_at_the_deadline():
-    import time
+    from kcm_cli.deadline import Deadline
 
     mech = load_mechanism(FOURBAR)
-    sw = sweep_cspace(mech, "l1", 1.0, 2.5, 4, deadline=time.monotonic() - 1)
+    sw = sweep_cspace(mech, "l1", 1.0, 2.5, 4, deadline=Deadline(-1))
     assert len(sw.values) == 1 and sw.requested == 4 and not sw.complete
-    from kcm_cli.report.cspace_plot import sweep_text
+    from kcm_cli.report.text import sweep
 
-    assert "time budget ran out after 1 of 4 designs" in sweep_text(sw, None)
+    assert "time budget ran out after 1 of 4 designs" in sweep(sw, None)

@@ -28,6 +28,8 @@ from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.singular.analyse import analyse
+from kcm_cli.numeric.witness import attach_witnesses
+from kcm_cli.deadline import Deadline
 
 
 def corpus(stem: str) -> str:
@@ -271,7 +273,7 @@ def test_mobile_base_and_base_listed_last():
                                   "degenerate_mobile_base", "degenerate_rigid_at_values"])
 def test_degenerate_conditions_have_witnesses(stem):
     mech = load_mechanism(corpus(stem))
-    for c in analyse(mech, witness=True, timeout=60).conditions:
+    for c in attach_witnesses(analyse(mech, deadline=Deadline(60)), mech, deadline=Deadline(60)).conditions:
         if c.corank == 1:
             assert c.witness is not None and c.witness.found, c.id
             assert c.witness.sigma_min <= 1e-9, (c.id, c.witness.sigma_min)

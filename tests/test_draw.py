@@ -15,8 +15,10 @@ import pytest
 
 from kcm_cli import cli
 from kcm_cli.singular.conditions import Condition, Witness
-from kcm_cli.report.draw import Geometry, draw_configuration, draw_singular, draw_witness, reactions
-from kcm_cli.numeric.assembly import self_stress
+from kcm_cli.numeric.geometry import Geometry
+from kcm_cli.numeric.scene import configuration_scene, singular_scene, witness_scene
+from kcm_cli.numeric.stress import reactions
+from kcm_cli.report.figures.mechanism import save_scene
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
@@ -43,7 +45,8 @@ def kcm(capsys, *args):
 @pytest.mark.parametrize("name", ["rrrp", "3rpr", "fourbar", "slider_crank", "fivebar", "3rrr"])
 def test_png_of_every_catalogue_mechanism(tmp_path, name):
     path = tmp_path / f"{name}.png"
-    draw_configuration(load_mechanism(str(MECH / f"{name}.yaml")), str(path), size=(640, 480))
+    save_scene(configuration_scene(load_mechanism(str(MECH / f"{name}.yaml"))), str(path),
+               size=(640, 480))
     assert png_size(path) == (640, 480)
 
 
@@ -61,8 +64,8 @@ def test_same_drawing_same_bytes(tmp_path):
     mech = load_mechanism(str(MECH / "rrrp.yaml"))
     for suffix in ("png", "svg"):
         a, b = tmp_path / f"a.{suffix}", tmp_path / f"b.{suffix}"
-        draw_configuration(mech, str(a))
-        draw_configuration(mech, str(b))
+        save_scene(configuration_scene(mech), str(a))
+        save_scene(configuration_scene(mech), str(b))
         assert a.read_bytes() == b.read_bytes()
 
 
@@ -95,7 +98,8 @@ def test_witness_self_stress_is_in_equilibrium(tmp_path):
     kcm_ = compile_kcm(mech)
     num = NumericKCM(kcm_)
     cond = rrrp_witness()
-    d = draw_witness(mech, cond, str(tmp_path / "w.png"), size=(500, 400))
+    d = witness_scene(mech, cond)
+    save_scene(d, str(tmp_path / "w.png"), size=(500, 400))
     assert png_size(tmp_path / "w.png") == (500, 400)
     assert d.sigma_min < 1e-12
     lam = np.array(d.stress[0])
@@ -140,7 +144,8 @@ def test_3rpr_loop_witness_picture(tmp_path):
     assert sols
     u = singular_point(num, sols[0], delta)
     assert u is not None
-    d = draw_singular(mech, u, delta, str(tmp_path / "rpr.png"), kcm=kcm_, num=num)
+    d = singular_scene(kcm_, u, delta, num=num)
+    save_scene(d, str(tmp_path / "rpr.png"))
     lam = np.array(d.stress[0])
     rows3 = [r for j in ("J3", "J6", "J9") for r in kcm_.joint_rows(j)]
     assert np.max(np.abs(lam[rows3])) < 1e-9  # leg 3 carries nothing
@@ -179,11 +184,11 @@ def test_base_only_nothing_to_draw(capsys, tmp_path):
 def test_draw_out_of_time_exits_3(capsys, tmp_path):
     import time
 
-    from kcm_cli.numeric.assembly import OutOfTime
+    from kcm_cli.deadline import Deadline, OutOfTime
 
     mech = load_mechanism(str(MECH / "fourbar.yaml"))
     with pytest.raises(OutOfTime):
-        draw_configuration(mech, str(tmp_path / "x.png"), deadline=time.monotonic() - 1)
+        configuration_scene(mech, deadline=Deadline(-1))
     code, out, err = kcm(capsys, "draw", str(MECH / "3rpr.yaml"), "-o",
                          str(tmp_path / "y.png"), "--timeout", "0.1")
     assert code in (0, 3) and "Traceback" not in err

@@ -16,6 +16,8 @@ from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism, load_mechanism_text
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.singular.analyse import PartialAnalysis, analyse
+from kcm_cli.numeric.witness import attach_witnesses
+from kcm_cli.deadline import Deadline
 from kcm_cli.numeric.witness import witness_for
 
 CATALOGUE = pathlib.Path(__file__).resolve().parent.parent / "mechanisms"
@@ -167,7 +169,7 @@ def test_every_factor_has_a_witness(name):
 
 def test_3rpr_witnesses_for_every_component():
     mech = load("3rpr")
-    a = analyse(mech, witness=True, seed=1)
+    a = attach_witnesses(analyse(mech), mech, seed=1)
     for c in a.conditions:
         w = c.witness
         assert w is not None and w.found, c.id
@@ -184,7 +186,7 @@ def test_3rpr_witnesses_for_every_component():
 def test_budget_exhausted_gives_what_finished():
     mech = load("3rpr")
     with pytest.raises(PartialAnalysis) as err:
-        analyse(mech, timeout=1e-9)
+        analyse(mech, deadline=Deadline(1e-9))
     assert err.value.analysis.complete is False
 
 
@@ -215,7 +217,7 @@ def test_pose_conditions_hold_at_the_witnesses():
     for name in ("rrrp", "3rpr"):
         mech = load(name)
         kcm = compile_kcm(mech)
-        a = analyse(mech, witness=True, seed=2)
+        a = attach_witnesses(analyse(mech), mech, seed=2)
         walks = {"loop-" + "-".join(w.joints): w for w in
                  (walk_loop(s, mech.base) for s in supports(mech)[0]) if w is not None}
         for c in a.conditions:

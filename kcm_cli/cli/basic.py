@@ -146,8 +146,10 @@ def analyze_cmd(file, fmt, timeout, simplify):
     from kcm_cli import report
     from kcm_cli.kinematics.graph import build_graph
     from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.deadline import Deadline
     from kcm_cli.singular.analyse import analyse
 
+    deadline = Deadline(timeout)
     if simplify is None:
         simplify = fmt != "json"
     mech = load_or_exit(file)
@@ -176,7 +178,7 @@ def analyze_cmd(file, fmt, timeout, simplify):
         if streamed:
             _gap(fmt)
             report.emit("reduced", fmt, stages["reduction"], simplify=simplify)
-        stages["analysis"] = analyse(mech, timeout=timeout)
+        stages["analysis"] = analyse(mech, kcm=stages["kcm"], deadline=deadline)
         if streamed:
             _gap(fmt)
             report.emit("conditions", fmt, stages["analysis"],

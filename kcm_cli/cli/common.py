@@ -2,9 +2,9 @@
 options, and printing a result with the chosen reporter."""
 from __future__ import annotations
 
-import json
 import re
 import sys
+from contextlib import contextmanager
 from typing import Dict, Sequence
 
 import click
@@ -32,6 +32,19 @@ def load_or_exit(path: str):
         raise Exit(2)
 
 
+@contextmanager
+def status(message: str, quiet: bool = False):
+    """A rich status line on a terminal's stderr, naming the step being worked on; yields
+    the progress callback for the command's `Deadline` (None on a pipe or when `quiet`)."""
+    if quiet or not sys.stderr.isatty():
+        yield None
+        return
+    from rich.console import Console
+
+    with Console(stderr=True).status(f"{message}…") as st:
+        yield lambda label: st.update(f"kcm: {label}")
+
+
 def format_option(f):
     return click.option("--format", "fmt", type=click.Choice(FORMATS), default="text",
                         show_default=True, help="Output format.")(f)
@@ -45,31 +58,6 @@ def timeout_option(f):
 
 def mechanism_argument(f):
     return click.argument("file", type=click.Path(dir_okay=False))(f)
-
-
-def emit_json(obj) -> None:
-    """One JSON object on stdout and nothing else (FORMAT.md): numpy scalars become numbers,
-    NaN and infinities null (standard JSON has neither)."""
-    sys.stdout.write(json.dumps(_plain(obj), indent=2, sort_keys=False, allow_nan=False) + "\n")
-
-
-def _plain(o):
-    import math
-
-    if isinstance(o, dict):
-        return {str(k): _plain(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_plain(v) for v in o]
-    if hasattr(o, "item") and callable(o.item) and not isinstance(o, (str, bytes)):
-        try:
-            o = o.item()  # numpy scalar
-        except (TypeError, ValueError):
-            return str(o)
-    if isinstance(o, float) and not math.isfinite(o):
-        return None
-    if o is None or isinstance(o, (str, int, float, bool)):
-        return o
-    return str(o)
 
 
 _ASSIGNMENT = re.compile(r"\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*(.*\S)\s*$")

@@ -5,7 +5,7 @@ Thin: options → request → core (`check`, `assembly`, `draw`, `cspace`, `html
 text or JSON → exit status (FORMAT.md: 0 success, 1 failed check, 2 bad input, 3 timeout).
 Every bad option is one line on stderr and status 2, never a traceback.
 
-Budgets: each command takes its `time.monotonic()` deadline at its start (`--timeout`
+Budgets: each command starts its one `Deadline` (kcm_cli.deadline) at its start (`--timeout`
 seconds later) and hands it down; the analysis of part 2 gets a share of it, so that the
 numeric work after it (check refinement, assembly, tracing, pictures) has time left to show
 what was finished. Out of time is status 3, with whatever was done printed or written.
@@ -13,15 +13,13 @@ what was finished. Out of time is status 3, with whatever was done printed or wr
 from __future__ import annotations
 
 import re
-import sys
-import time
-from contextlib import contextmanager
 from typing import Dict, Optional, Sequence, Tuple
 
 import click
 
-from kcm_cli.cli.common import (Exit, emit_json, load_or_exit, mechanism_argument, parse_assignments,
-                     timeout_option)
+from kcm_cli.deadline import Deadline
+from kcm_cli.cli.common import (Exit, load_or_exit, mechanism_argument, parse_assignments,
+                                status, timeout_option)
 
 _SIZE = re.compile(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
 
@@ -52,7 +50,7 @@ def _design(mech, overrides: Sequence[str]) -> Optional[Dict[str, float]]:
                                      param_hint="--set")
         if p.nonzero and v is not None and v == 0:
             raise click.BadParameter(f"{p.name} is declared nonzero, got 0", param_hint="--set")
-    from kcm_cli.numeric.assembly import design_problems
+    from kcm_cli.io.design import design_problems
 
     # The loader refuses coordinates that are not finite or not real at the file's values;
     # --set can still reach such a design (1/(l1 - l2) with l1 = l2).
@@ -89,13 +87,30 @@ def _size(text: str) -> Tuple[int, int]:
 
 
 def _output(path: str) -> str:
-    from kcm_cli.report.draw import output_kind
+    from kcm_cli.report.figures.style import output_kind
 
     try:
         output_kind(path)
     except ValueError as err:
         raise click.BadParameter(str(err), param_hint="-o")
     return path
+
+
+def _parse_sweep(text: str) -> Tuple[str, float, float, int]:
+    """'l1=1:3:5' → ('l1', 1.0, 3.0, 5); a one-line usage error otherwise."""
+    name, eq, rng = text.partition("=")
+    parts = rng.split(":")
+    if not eq or not name.strip() or len(parts) != 3:
+        raise click.BadParameter(f"--sweep wants PARAM=A:B:N, got '{text}'", param_hint="--sweep")
+    try:
+        a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise click.BadParameter(f"--sweep wants PARAM=A:B:N with numbers A, B and a count N, "
+                                 f"got '{text}'", param_hint="--sweep") from None
+    if n < 1 or n > 100:
+        raise click.BadParameter(f"--sweep: N must be between 1 and 100, got {n}",
+                                 param_hint="--sweep")
+    return name.strip(), a, b, n
 
 
 def _text_or_json(f):
@@ -120,35 +135,24 @@ def _out_option(required=True, help="Output picture: .png or .svg."):
     return deco
 
 
-@contextmanager
-def _status(message: str):
-    """A rich status line on stderr while the analysis runs (only on a terminal)."""
-    if not sys.stderr.isatty():
-        yield lambda label: None
-        return
-    from rich.console import Console
+def _analyse(mech, deadline, witness: bool, share: float = 1.0, kcm=None):
+    """The analysis, and whether it finished (PartialAnalysis → what was done).
 
-    console = Console(stderr=True)
-    with console.status(message) as st:
-        yield lambda label: st.update(f"{message}: {label}")
-
-
-def _deadline(timeout: float) -> float:
-    return time.monotonic() + timeout
-
-
-def _analyse(mech, deadline: float, witness: bool, share: float = 1.0, kcm=None):
-    """The analysis of part 2, and whether it finished (PartialAnalysis → what was done).
-
-    It may use `share` of the time left before `deadline`: the rest is for the numeric work
-    that follows it (the witness search inside the analysis is bounded by the same budget)."""
+    It may use `share` of the time left before the `deadline`: the rest is for the numeric
+    work that follows it (the witness search is bounded by the same share)."""
+    from kcm_cli.kinematics.kcm import compile_kcm
     from kcm_cli.singular.analyse import PartialAnalysis, analyse
 
-    timeout = max(0.0, share * (deadline - time.monotonic()))
-    with _status("analysing") as progress:
+    kcm = kcm or compile_kcm(mech)
+    with status("analysing") as progress:
+        budget = deadline.share(share).with_progress(progress)
         try:
-            return analyse(mech, timeout=timeout, witness=witness, progress=progress,
-                           kcm=kcm), True
+            analysis = analyse(mech, kcm=kcm, deadline=budget)
+            if witness:
+                from kcm_cli.numeric.witness import attach_witnesses
+
+                analysis = attach_witnesses(analysis, mech, kcm, budget)
+            return analysis, True
         except PartialAnalysis as err:
             click.echo(f"kcm: {err}", err=True)
             return err.analysis, False
@@ -157,7 +161,8 @@ def _analyse(mech, deadline: float, witness: bool, share: float = 1.0, kcm=None)
 def _write_guard(fn, *args, **kwargs):
     """Run a core call that writes a file; bad requests and unwritable paths → status 2,
     out of time before anything could be shown → status 3."""
-    from kcm_cli.numeric.assembly import AssemblyError, OutOfTime
+    from kcm_cli.deadline import OutOfTime
+    from kcm_cli.numeric.assembly import AssemblyError
 
     try:
         return fn(*args, **kwargs)
@@ -186,9 +191,10 @@ def check(file, overrides, min_margin, fmt, timeout):
     against every Grashof-type condition; prints the nearest singular design and the margin
     (design-space distance to it). Exit 0 regular with margin ≥ M, 1 singular or closer
     than M, 2 bad input, 3 out of time."""
-    from kcm_cli.numeric.check import check_design, result_json, result_text
+    from kcm_cli import report
+    from kcm_cli.numeric.check import check_design
 
-    deadline = _deadline(timeout)
+    deadline = Deadline(timeout)
     mech = load_or_exit(file)
     design = _design(mech, overrides)
     analysis, finished = _analyse(mech, deadline, witness=False, share=0.75)
@@ -196,10 +202,7 @@ def check(file, overrides, min_margin, fmt, timeout):
         result = check_design(mech, analysis, design, deadline=deadline)
     except (ValueError, KeyError) as err:
         _fail(str(err))
-    if fmt == "json":
-        emit_json(result_json(result, min_margin))
-    else:
-        click.echo(result_text(result, min_margin))
+    report.emit("check", fmt, result, min_margin)
     if not finished or not result.complete:
         raise Exit(3)
     raise Exit(0 if result.passes(min_margin) else 1)
@@ -223,12 +226,13 @@ def assemble(file, inputs, overrides, starts, seed, fmt, timeout):
     """Solve F = 0 for the design's values with the inputs held: every assembly mode
     found, each with the rank of JF there (full rank c: regular). Out of time: the modes
     found so far, status 3."""
-    from kcm_cli.numeric.assembly import (AssemblyError, OutOfTime, assemble as assemble_core,
-                            assembly_json, assembly_text)
+    from kcm_cli import report
+    from kcm_cli.deadline import OutOfTime
     from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.numeric.assembly import AssemblyError, assemble as assemble_core
     from kcm_cli.numeric.lambdified import NumericKCM
 
-    deadline = _deadline(timeout)
+    deadline = Deadline(timeout)
     mech = load_or_exit(file)
     design = _design(mech, overrides)
     held = _pose_values(mech, inputs, "--input")
@@ -242,10 +246,7 @@ def assemble(file, inputs, overrides, starts, seed, fmt, timeout):
         _fail(str(err), 3)
     except AssemblyError as err:
         _fail(str(err))
-    if fmt == "json":
-        emit_json(assembly_json(result))
-    else:
-        click.echo(assembly_text(result))
+    report.emit("assembly", fmt, result)
     if not result.complete:
         raise Exit(3)
 
@@ -269,9 +270,10 @@ def assemble(file, inputs, overrides, starts, seed, fmt, timeout):
 def draw(file, output, witness, pose, mode, overrides, size, timeout):
     """A drawing of the mechanism: links as bars or plates, R joints as circles, P joints
     as slider blocks on their guides, the base hatched. PNG or SVG by the -o suffix."""
-    from kcm_cli.report import draw as core
+    from kcm_cli.numeric import scene as scenes
+    from kcm_cli.report.figures.mechanism import save_scene
 
-    deadline = _deadline(timeout)
+    deadline = Deadline(timeout)
     path = _output(output)
     wh = _size(size)
     mech = load_or_exit(file)
@@ -289,14 +291,16 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
                                      + (", ".join(ids) or "none"), param_hint="--witness")
         if (cond.witness is None or not cond.witness.found) and not finished:
             _fail(f"the time budget ran out before the witness of {witness} was found", 3)
-        d = _write_guard(core.draw_witness, mech, cond, path, size=wh)
+        d = _write_guard(scenes.witness_scene, mech, cond)
+        _write_guard(save_scene, d, path, wh)
         click.echo(f"wrote {path} ({wh[0]}x{wh[1]}): witness of {cond.id}, "
                    f"σ_min/σ_max = {d.sigma_min:.1e}")
         return
     design = _design(mech, overrides)
     held = _pose_values(mech, pose, "--pose")
-    d = _write_guard(core.draw_configuration, mech, path, design=design, pose=held,
-                     mode=mode - 1, size=wh, deadline=deadline)
+    d = _write_guard(scenes.configuration_scene, mech, design=design, pose=held,
+                     mode=mode - 1, deadline=deadline)
+    _write_guard(save_scene, d, path, wh)
     click.echo(f"wrote {path} ({wh[0]}x{wh[1]})")
     if not d.complete:
         click.echo("kcm: the time budget ran out during the assembly: the drawing shows a "
@@ -329,9 +333,11 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt, timeout):
     changes topology as a design parameter crosses a Grashof-type condition. Tracing is
     bounded by a work budget that shrinks with the size of JF, and by --timeout: a trace
     cut short is drawn as far as it went, status 3."""
-    from kcm_cli.report import cspace_plot as core
+    from kcm_cli import report
+    from kcm_cli.numeric import cspace as core
+    from kcm_cli.report.figures import cspace as figures
 
-    deadline = _deadline(timeout)
+    deadline = Deadline(timeout)
     path = _output(output)
     wh = _size(size)
     mech = load_or_exit(file)
@@ -351,29 +357,28 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt, timeout):
         except ValueError as err:
             raise click.BadParameter(str(err), param_hint="--axes")
     if sweep is not None:
-        try:
-            param, a, b, n = core.parse_sweep(sweep)
-        except ValueError as err:
-            raise click.BadParameter(str(err), param_hint="--sweep")
+        param, a, b, n = _parse_sweep(sweep)
         if param not in [p.name for p in mech.parameters]:
             raise click.BadParameter(f"unknown design parameter {param!r}; the file has "
                                      + ", ".join(p.name for p in mech.parameters),
                                      param_hint="--sweep")
-        sw = _write_guard(core.sweep_cspace, mech, param, a, b, n, path, design=design,
-                          axes=axes_t, size=wh, step=step, deadline=deadline)
-        if fmt == "json":
-            emit_json(core.sweep_json(sw, path))
-        else:
-            click.echo(core.sweep_text(sw, path))
+        sw = _write_guard(core.sweep_cspace, mech, param, a, b, n, design=design, step=step,
+                          deadline=deadline)
+        first = next((c for c in sw.spaces if c.curves), sw.spaces[0])
+        _write_guard(figures.save_sweep, mech.name, sw, a, b,
+                     axes_t or core.default_axes(first), path, wh)
+        report.emit("sweep", fmt, sw, path)
         if not sw.complete:
             raise Exit(3)
         return
-    cs, used = _write_guard(core.plot_cspace, mech, path, design=design, axes=axes_t,
-                            size=wh, step=step, deadline=deadline)
-    if fmt == "json":
-        emit_json(core.cspace_json(cs, used, path))
-    else:
-        click.echo(core.cspace_text(cs, used, path))
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.numeric.lambdified import NumericKCM
+
+    num = NumericKCM(compile_kcm(mech))
+    cs = _write_guard(core.trace_cspace, num, design, step=step, deadline=deadline)
+    used = axes_t or core.default_axes(cs)
+    _write_guard(figures.save_cspace, mech.name, cs, used, path, wh)
+    report.emit("cspace", fmt, cs, used, path)
     if not cs.complete:
         raise Exit(3)
 
@@ -392,7 +397,7 @@ def report(file, output, overrides, timeout):
     from kcm_cli.report.html import report_page
     from kcm_cli.kinematics.kcm import compile_kcm
 
-    deadline = _deadline(timeout)
+    deadline = Deadline(timeout)
     if not output.lower().endswith((".html", ".htm")):
         raise click.BadParameter(f"'{output}': the report is HTML, name it *.html",
                                  param_hint="-o")

@@ -6,38 +6,30 @@ with what finished when `--timeout` runs out.
 """
 from __future__ import annotations
 
-import contextlib
-import sys
-
 import click
 
-from kcm_cli.cli.common import Exit, format_option, load_or_exit, mechanism_argument, timeout_option
-
-
-@contextlib.contextmanager
-def _status(fmt: str):
-    """A rich status line on a terminal's stderr naming the component being worked on."""
-    if fmt == "json" or not sys.stderr.isatty():
-        yield None
-        return
-    from rich.console import Console
-
-    with Console(stderr=True).status("analysing…") as st:
-        yield lambda label: st.update(f"kcm: {label}")
+from kcm_cli.cli.common import (Exit, format_option, load_or_exit, mechanism_argument, status,
+                                timeout_option)
 
 
 def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: str,
          crosscheck: bool = False):
     from kcm_cli import report
+    from kcm_cli.deadline import Deadline
     from kcm_cli.kinematics.kcm import compile_kcm
     from kcm_cli.singular.analyse import PartialAnalysis, analyse
 
+    deadline = Deadline(timeout)
     mech = load_or_exit(file)
     kcm = compile_kcm(mech)
     try:
-        with _status(fmt) as progress:
-            analysis = analyse(mech, timeout=timeout, witness=witness, progress=progress,
-                               kcm=kcm, seed=seed, crosscheck=crosscheck)
+        with status("analysing", quiet=fmt == "json") as progress:
+            budget = deadline.with_progress(progress)
+            analysis = analyse(mech, kcm=kcm, deadline=budget, crosscheck=crosscheck)
+            if witness:
+                from kcm_cli.numeric.witness import attach_witnesses
+
+                analysis = attach_witnesses(analysis, mech, kcm, budget, seed=seed)
     except PartialAnalysis as part:
         report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names, view=view)
         click.echo(f"kcm: {part} (budget {timeout:g} s); what finished is printed above. "

@@ -49,6 +49,21 @@ class Pose:
     def names(self) -> Tuple[str, ...]:
         return tuple(s.name for s in self.symbols)
 
+    @property
+    def angle_mask(self) -> Tuple[bool, ...]:
+        """True for the θ columns (periodic, 2π), False for the translations x, y."""
+        return tuple(i % 3 == 0 for i in range(len(self.symbols)))
+
+    @property
+    def angles(self) -> Tuple[sympy.Symbol, ...]:
+        """The θ of every mobile link, in file order."""
+        return self.symbols[0::3]
+
+    def is_angle(self, name) -> bool:
+        """Whether the pose parameter `name` (a name or a symbol) is an angle θ."""
+        name = getattr(name, "name", name)
+        return any(s.name == name for s in self.angles)
+
 
 class Frames:
     """Absolute displacements (A, a) of every link; the base carries R (A = I, a = 0)."""

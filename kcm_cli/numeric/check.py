@@ -26,6 +26,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import sympy
 
+from kcm_cli.deadline import Deadline
 from kcm_cli.singular.conditions import Analysis, Condition
 from kcm_cli.io.model import Mechanism
 from kcm_cli.io.printing import ordered_sstr
@@ -170,7 +171,7 @@ def _slsqp(fns: Sequence[_Fn], start: np.ndarray, space: _Space) -> Optional[np.
 
 
 def _nearest_on(fns: Sequence[_Fn], space: _Space,
-                deadline: Optional[float] = None) -> Optional[np.ndarray]:
+                deadline: Optional[Deadline] = None) -> Optional[np.ndarray]:
     """The point of {all g_i = 0} nearest to δ0 (None if no real point was reached); past
     the deadline no further start is tried (the first one always is)."""
     best = None
@@ -212,7 +213,7 @@ def _first_order(f: _Fn, x0) -> float:
 
 
 def _check_factors(cond: Condition, space: _Space, by_name,
-                   deadline: Optional[float] = None) -> ConditionCheck:
+                   deadline: Optional[Deadline] = None) -> ConditionCheck:
     best: Optional[Nearest] = None
     done = True
     for k, g in enumerate(cond.factors):
@@ -243,7 +244,7 @@ def _check_factors(cond: Condition, space: _Space, by_name,
 
 
 def _check_all_of(cond: Condition, space: _Space, by_name, top: int = 2,
-                  max_combos: int = 64, deadline: Optional[float] = None) -> ConditionCheck:
+                  max_combos: int = 64, deadline: Optional[Deadline] = None) -> ConditionCheck:
     # Each simultaneous equation may be a product; the set is the union over choices of one
     # factor per equation. Try the factors nearest to first order.
     choices = []
@@ -274,7 +275,7 @@ def _check_all_of(cond: Condition, space: _Space, by_name, top: int = 2,
 
 
 def _check_system(cond: Condition, space: _Space, by_name, starts: int = 12,
-                  deadline: Optional[float] = None) -> ConditionCheck:
+                  deadline: Optional[Deadline] = None) -> ConditionCheck:
     from scipy.optimize import least_squares, minimize
 
     sysm = cond.system
@@ -382,14 +383,12 @@ def _note(done: bool, best: Optional[Nearest], unreached: str) -> str:
     return "" if best else unreached
 
 
-def _late(deadline: Optional[float]) -> bool:
-    import time
-
-    return deadline is not None and time.monotonic() > deadline
+def _late(deadline: Optional[Deadline]) -> bool:
+    return deadline is not None and deadline.expired()
 
 
 def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
-                 deadline: Optional[float] = None) -> CheckResult:
+                 deadline: Optional[Deadline] = None) -> CheckResult:
     """Evaluate every condition of `analysis` at the design (file values overridden by
     `design`, a {name: value} mapping) and find the nearest singular design.
 
@@ -414,7 +413,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     complete = analysis.complete
     for cond in analysis.conditions:
         if _late(deadline):
-            # Out of time (`time.monotonic()` deadline): say so instead of going on.
+            # Out of time: say so instead of going on.
             checks.append(ConditionCheck(cond.id, cond.corank, "none", False, None,
                                          "not checked: the time budget ran out", False))
             complete = False
@@ -438,80 +437,3 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
         margin = 0.0
     return CheckResult(analysis.mechanism, space.as_dict(x0), regular, margin, nearest,
                        tuple(checks), space.tol, complete, tuple(notes))
-
-
-def result_json(r: CheckResult, min_margin: Optional[float] = None) -> dict:
-    """The `kcm check --format json` object of FORMAT.md (plus per-condition details)."""
-    def near(n: Optional[Nearest]):
-        if n is None:
-            return None
-        out = {"id": n.id, "factor": n.factor, "distance": _num(n.distance),
-               "design": n.design}
-        if n.first_order is not None:
-            out["first_order"] = _num(n.first_order)
-        if n.value is not None:
-            out["value"] = n.value
-        return out
-
-    obj = {"design": r.design, "regular": r.regular,
-           "margin": _num(r.margin) if r.margin is not None else None,
-           "nearest": near(r.nearest)}
-    if min_margin is not None:
-        obj["min_margin"] = min_margin
-        obj["passed"] = r.passes(min_margin)
-    obj["mechanism"] = r.mechanism
-    obj["complete"] = r.complete
-    obj["conditions"] = [{"id": c.id, "corank": c.corank, "kind": c.kind, "on": c.on,
-                          "nearest": near(c.nearest), **({"note": c.note} if c.note else {}),
-                          **({} if c.complete else {"complete": False})}
-                         for c in r.conditions]
-    return obj
-
-
-def _num(x: float):
-    return None if x is None or not math.isfinite(x) else float(x)
-
-
-def _short(text: str, limit: int = 110) -> str:
-    return text if len(text) <= limit else text[:limit - 1] + "…"
-
-
-def _fmt_design(d: Dict[str, float]) -> str:
-    return ", ".join(f"{k}={v:.6g}" for k, v in d.items()) or "(no parameters)"
-
-
-def result_text(r: CheckResult, min_margin: float = 0.0) -> str:
-    """The `kcm check` text: verdict, margin, nearest singular design, every condition."""
-    lines = [f"{r.mechanism}: design {_fmt_design(r.design)}"]
-    on = [c for c in r.conditions if c.on]
-    if on:
-        for c in on:
-            lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0)")
-    elif r.nearest is None:
-        lines.append(("regular" if r.complete else "regular as far as checked")
-                     + ": no condition has a real singular design within reach")
-    else:
-        verdict = ("regular" if r.complete else "regular as far as checked") \
-            if r.passes(min_margin) else f"TOO CLOSE (margin below --min-margin {min_margin:g})"
-        lines.append(f"{verdict}: margin {r.margin:.6g} to {r.nearest.id}")
-    if r.nearest is not None and not on:
-        n = r.nearest
-        fo = f" (first order {n.first_order:.6g})" if n.first_order is not None else ""
-        lines.append(f"nearest singular design: {_fmt_design(n.design)}")
-        lines.append(f"  on {_short(n.factor)} = 0, distance {n.distance:.6g}{fo}")
-    lines.append("conditions:")
-    for c in r.conditions:
-        if c.nearest is None:
-            lines.append(f"  {c.id} (corank {c.corank}): {c.note}")
-            continue
-        state = "ON" if c.on else f"distance {c.nearest.distance:.6g}"
-        what = c.nearest.factor
-        if c.kind == "system":
-            what = f"system of {what.count(';') + 1} equation(s)"
-        lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_short(what)}]")
-    if not r.complete:
-        lines.append("note: the time budget ran out; conditions may be missing or not fully "
-                     "checked")
-    for note in r.notes:
-        lines.append(f"note: {note}")
-    return "\n".join(lines)

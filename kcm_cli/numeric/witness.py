@@ -17,8 +17,10 @@ from typing import Callable, List, Optional, Sequence, Tuple
 import numpy as np
 import sympy
 
-from kcm_cli.singular.conditions import Condition, Witness
-from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.deadline import Deadline, OutOfTime, as_deadline
+from kcm_cli.singular.analyse import unfinished
+from kcm_cli.singular.conditions import Analysis, Condition, Witness
+from kcm_cli.kinematics.kcm import KCM, compile_kcm
 from kcm_cli.io.model import Mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.io.printing import ordered_sstr
@@ -115,14 +117,13 @@ class SingularSystem:
 
 def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequence[int]],
                    extra: Sequence[sympy.Expr] = (), tries: int = 40, seed: int = 0,
-                   deadline: Optional[float] = None, system: Optional[SingularSystem] = None,
+                   deadline: Optional[Deadline] = None, system: Optional[SingularSystem] = None,
                    accept: Optional[Callable] = None, keep: int = 2):
     """(u, δ, [λ_k]) with F = 0 and JFᵀλ_k = 0 on the given rows, or None.
 
     Each try first assembles the mechanism (F = 0 at a jittered design) and starts the
     stresses from JF's left singular vectors there, then solves the whole system."""
     from scipy.optimize import least_squares
-    import time
 
     ss = system or SingularSystem(nk.kcm, stress_rows, extra)
     rng = np.random.default_rng(seed)
@@ -130,7 +131,7 @@ def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequen
     scale = max(1.0, float(np.max(np.abs(dm.values)))) if len(dm.values) else 1.0
     found = []
     for t in range(tries):
-        if deadline is not None and time.monotonic() > deadline or len(found) >= keep:
+        if deadline is not None and deadline.expired() or len(found) >= keep:
             break
         # Start near the file's design, wider as tries fail: witnesses a user recognises.
         w0 = dm.start(rng, spread=min(0.4, 0.05 * (1 + t)))
@@ -273,14 +274,26 @@ def witness_for(cond: Condition, mech: Mechanism, kcm: KCM, nk: NumericKCM, seed
     return make_witness(nk, mech, u, delta, label), (u, delta, lams)
 
 
-def attach_witnesses(mech: Mechanism, kcm: KCM, conditions: Sequence[Condition], budget,
-                     seed: int = 0) -> List[Condition]:
+def attach_witnesses(analysis: Analysis, mech: Mechanism, kcm: Optional[KCM] = None,
+                     deadline: Optional[Deadline] = None, seed: int = 0) -> Analysis:
+    """`analysis` with a checked witness on every condition; `PartialAnalysis` (the
+    conditions without witnesses) when the `deadline` passes first."""
+    deadline = as_deadline(deadline)
+    kcm = kcm or compile_kcm(mech)
+    try:
+        conditions = _witnessed(analysis.conditions, mech, kcm, deadline, seed)
+    except OutOfTime as e:
+        raise unfinished(analysis, e.where) from None
+    return replace(analysis, conditions=tuple(conditions))
 
+
+def _witnessed(conditions: Sequence[Condition], mech: Mechanism, kcm: KCM, budget: Deadline,
+               seed: int) -> List[Condition]:
     nk = NumericKCM(kcm)
     out = []
     for n, cond in enumerate(conditions):
         budget.check(f"witness for {cond.id}")
-        w, found = witness_for(cond, mech, kcm, nk, seed=seed + n, deadline=budget.deadline)
+        w, found = witness_for(cond, mech, kcm, nk, seed=seed + n, deadline=budget)
         notes = list(cond.notes)
         codim = cond.codimension
         if not w.found:

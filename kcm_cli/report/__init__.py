@@ -1,4 +1,5 @@
-"""Reporters: result objects in, output out (STYLE.md §4, §6) — never the other way round.
+"""Stage 5, reports: result objects in; text, JSON, LaTeX, HTML and pictures out (STYLE.md §4,
+§6) — never the other way round: nothing here computes.
 
 One registry per kind of result, `{"text": ..., "json": ..., "latex": ...}`:
 
@@ -20,12 +21,17 @@ jacobian (kcm, evaluation=None)               `kcm jacobian` (JF, Eq. 8)
 reduced  (reduction, evaluation=None)         `kcm jacobian --reduced` (Eqs. 12, 17)
 conditions (analysis, pose_names=None)        `kcm grashof` / `kcm singular` (Analysis)
 overview (overview)                           `kcm analyze`
+check    (check_result, min_margin)           `kcm check` (text, json)
+assembly (assembly)                           `kcm assemble` (text, json)
+cspace   (cspace, axes, path)                 `kcm cspace` (text, json)
+sweep    (sweep, path)                        `kcm cspace --sweep` (text, json)
 ======== ==================================== =============================================
 """
 from __future__ import annotations
 
 import importlib
 import json
+import math
 import sys
 from dataclasses import dataclass
 from typing import Any, Callable, Optional, Tuple
@@ -33,8 +39,12 @@ from typing import Any, Callable, Optional, Tuple
 FORMATS = ("text", "json", "latex")
 _MODULES = {"text": "text", "json": "jsonout", "latex": "latex"}
 KINDS = ("graph", "equations", "jacobian", "reduced", "conditions", "mechanism", "overview")
+# Results of numeric designs: text and JSON only (there is nothing to paste into a paper).
+NUMERIC_KINDS = ("check", "assembly", "cspace", "sweep")
 
 REGISTRY = {kind: {fmt: f"{_MODULES[fmt]}:{kind}" for fmt in FORMATS} for kind in KINDS}
+REGISTRY.update({kind: {fmt: f"{_MODULES[fmt]}:{kind}" for fmt in ("text", "json")}
+                 for kind in NUMERIC_KINDS})
 
 
 @dataclass(frozen=True)
@@ -64,8 +74,28 @@ def render(kind: str, fmt: str, *args, **kwargs):
 
 def dumps(obj, width: int = 96) -> str:
     """JSON for people and programs: objects indented, short lists (and matrix rows) on one
-    line. Standard JSON (no NaN or infinity), key order as built (never sorted by hash)."""
-    return _dumps(obj, 0, width)
+    line. Standard JSON (NaN and infinities become null, numpy scalars numbers), key order as
+    built (never sorted by hash). The one JSON writer of every command."""
+    return _dumps(_plain(obj), 0, width)
+
+
+def _plain(o):
+    """`o` with only JSON types: numpy scalars as numbers, non-finite floats as None, any
+    other object as its string."""
+    if isinstance(o, dict):
+        return {str(k): _plain(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_plain(v) for v in o]
+    if hasattr(o, "item") and callable(o.item) and not isinstance(o, (str, bytes)):
+        try:
+            o = o.item()  # a numpy scalar
+        except (TypeError, ValueError):
+            return str(o)
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if o is None or isinstance(o, (str, int, float, bool)):
+        return o
+    return str(o)
 
 
 def _scalar(o) -> bool:
@@ -100,7 +130,7 @@ def write(fmt: str, document, file=None) -> None:
     file = file or sys.stdout
     if fmt == "json":
         file.write(dumps(document) + "\n")
-    elif fmt == "latex":
+    elif fmt == "latex" or isinstance(document, str):  # plain lines are written as they are
         file.write(document if document.endswith("\n") else document + "\n")
     else:
         from kcm_cli.report.text import console

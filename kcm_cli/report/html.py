@@ -22,6 +22,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 import sympy
 
+from kcm_cli.deadline import Deadline
 from kcm_cli.singular.conditions import Analysis, Condition
 from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
 from kcm_cli.io.model import Mechanism
@@ -59,11 +60,11 @@ def _latex_names(expr) -> Dict[sympy.Symbol, str]:
 _FORMULA_CACHE: Dict[str, str] = {}
 
 
-def _late(deadline: Optional[float]) -> bool:
-    return deadline is not None and time.monotonic() > deadline
+def _late(deadline: Optional[Deadline]) -> bool:
+    return deadline is not None and deadline.expired()
 
 
-def formula(tex: str, alt: str, fontsize: int = 12, deadline: Optional[float] = None) -> str:
+def formula(tex: str, alt: str, fontsize: int = 12, deadline: Optional[Deadline] = None) -> str:
     """A LaTeX formula rendered by mathtext into an inline PNG; plain text if it can't (or
     when the `time.monotonic()` deadline has passed)."""
     if len(tex) > MAX_LATEX:
@@ -91,7 +92,7 @@ def formula(tex: str, alt: str, fontsize: int = 12, deadline: Optional[float] = 
 
 
 def expr_formula(expr, lhs: Optional[str] = None, rhs: Optional[str] = "0",
-                 deadline: Optional[float] = None) -> str:
+                 deadline: Optional[Deadline] = None) -> str:
     expr = sympy.sympify(expr)
     if _late(deadline):  # not even the LaTeX: sympy.latex of a big expression costs too
         alt = (f"{lhs} = " if lhs else "") + str(expr) + (f" = {rhs}" if rhs is not None else "")
@@ -161,22 +162,24 @@ class Page:
 
 
 def build_report(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
-                 complete: bool = True, deadline: Optional[float] = None) -> str:
+                 complete: bool = True, deadline: Optional[Deadline] = None) -> str:
     """The HTML page (a str) for `mech`, its `analysis` and the design (file values
     overridden by `design`); see `report_page`."""
     return report_page(mech, analysis, design, complete, deadline).html
 
 
 def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
-                complete: bool = True, deadline: Optional[float] = None,
+                complete: bool = True, deadline: Optional[Deadline] = None,
                 kcm=None) -> Page:
     """The report of `mech`, its `analysis` and the design (file values overridden by
     `design`). Past the `time.monotonic()` `deadline` the remaining numeric work is skipped,
     each skip noted on the page; `Page.complete` is False then, or when the analysis was
     incomplete (`complete=False` or `analysis.complete` False)."""
-    from kcm_cli.numeric.assembly import AssemblyError, OutOfTime, assemble
+    from kcm_cli.deadline import OutOfTime
+    from kcm_cli.numeric.assembly import AssemblyError, assemble
     from kcm_cli.numeric.check import check_design
-    from kcm_cli.report.draw import figure_of
+    from kcm_cli.numeric.scene import pose_scene
+    from kcm_cli.report.figures.mechanism import figure_of
     from kcm_cli.kinematics.graph import build_graph
     from kcm_cli.numeric.lambdified import NumericKCM
 
@@ -263,9 +266,8 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     elif a is not None and a.modes:
         m = a.modes[0]
         u = np.array([m.pose[n] for n in kcm.pose.names])
-        fig = figure_of(kcm, u, delta, (800, 560), mech.name, num=num(),
-                        caption="assembly mode 1 with " + ", ".join(
-                            f"{k} = {v:g}" for k, v in a.inputs.items()))
+        caption = "assembly mode 1 with " + ", ".join(f"{k} = {v:g}" for k, v in a.inputs.items())
+        fig = figure_of(pose_scene(kcm, u, delta, mech.name, caption=caption), (800, 560))
         parts.append(f"<figure>{_img(_png_data(fig), mech.name)}</figure>")
     rows = []
     for p in mech.parameters:
@@ -346,9 +348,9 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     # C-space.
     if kcm.p - kcm.c == 1:
         parts.append("<h2>C-space</h2>")
-        from kcm_cli.numeric.assembly import AssemblyError, trace_cspace
-        from kcm_cli.report.cspace_plot import _plot_space, default_axes
-        from kcm_cli.report.draw import pyplot_free_figure
+        from kcm_cli.numeric.cspace import default_axes, trace_cspace
+        from kcm_cli.report.figures.cspace import _plot_space
+        from kcm_cli.report.figures.style import pyplot_free_figure
 
         cs = None
         if _late(deadline):
@@ -386,7 +388,7 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     return Page(page, whole, tuple(dict.fromkeys(skipped)))
 
 
-def _condition_html(mech, kcm, num, cond: Condition, chk, deadline: Optional[float] = None,
+def _condition_html(mech, kcm, num, cond: Condition, chk, deadline: Optional[Deadline] = None,
                     skipped: Optional[List[str]] = None) -> str:
     """One condition's box; `num()` gives the NumericKCM (made on first use)."""
     esc = html.escape
@@ -455,11 +457,12 @@ def _design_values(mech: Mechanism, design: Optional[Dict]) -> Dict[str, float]:
 
 
 def _witness_picture(mech, kcm, num, cond: Condition) -> str:
-    from kcm_cli.report.draw import draw_witness_figure
+    from kcm_cli.numeric.scene import witness_scene
+    from kcm_cli.report.figures.mechanism import figure_of
 
     esc = html.escape
     try:
-        fig = draw_witness_figure(mech, cond, kcm=kcm, num=num, size=(760, 520))
+        fig = figure_of(witness_scene(mech, cond, kcm=kcm, num=num), (760, 520))
     except Exception as err:  # a picture must not sink the report
         return f'<p class="note">(no picture: {esc(str(err))})</p>'
     return (f"<figure>{_img(_png_data(fig), 'witness of ' + cond.id)}<figcaption>"

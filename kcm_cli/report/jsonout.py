@@ -260,3 +260,66 @@ def overview(ov, simplify: bool = False) -> Dict:
     out["complete"] = ov.complete
     out["timed_out"] = ov.timed_out
     return out
+
+
+# ------------------------------------------------------------------ numeric designs
+
+
+def check(r, min_margin: Optional[float] = None) -> Dict:
+    """`kcm check`: the FORMAT.md object (plus per-condition details)."""
+    def near(n: Optional[Nearest]):
+        if n is None:
+            return None
+        out = {"id": n.id, "factor": n.factor, "distance": number(n.distance),
+               "design": n.design}
+        if n.first_order is not None:
+            out["first_order"] = number(n.first_order)
+        if n.value is not None:
+            out["value"] = n.value
+        return out
+
+    obj = {"design": r.design, "regular": r.regular,
+           "margin": number(r.margin) if r.margin is not None else None,
+           "nearest": near(r.nearest)}
+    if min_margin is not None:
+        obj["min_margin"] = min_margin
+        obj["passed"] = r.passes(min_margin)
+    obj["mechanism"] = r.mechanism
+    obj["complete"] = r.complete
+    obj["conditions"] = [{"id": c.id, "corank": c.corank, "kind": c.kind, "on": c.on,
+                          "nearest": near(c.nearest), **({"note": c.note} if c.note else {}),
+                          **({} if c.complete else {"complete": False})}
+                         for c in r.conditions]
+    return obj
+
+
+
+def assembly(a) -> Dict:
+    """`kcm assemble --format json`."""
+    return {"mechanism": a.mechanism, "design": a.design, "inputs": a.inputs,
+            "rows": a.rows, "cols": a.cols, "dof": a.dof, "starts": a.starts,
+            "modes": [{"pose": m.pose, "rank": m.rank, "corank": a.rows - m.rank,
+                       "singular": m.rank < a.rows, "sigma_min": m.sigma_min,
+                       "residual": m.residual} for m in a.modes],
+            "notes": list(a.notes), "complete": a.complete}
+
+
+
+def cspace(cs, axes: Sequence[str], path: str) -> Dict:
+    """`kcm cspace`: the traced C-space, counted."""
+    return {"output": path, "axes": list(axes), "design": cs.design,
+            "components": cs.n_components,
+            "curves": [{"points": len(c.points), "closed": c.closed} for c in cs.curves],
+            "component_curves": [list(c) for c in cs.components],
+            "singular_points": list(cs.singular_points), "max_residual": cs.residual,
+            "step": cs.step, "complete": cs.complete, "notes": list(cs.notes)}
+
+
+
+def sweep(sw, path: Optional[str]) -> Dict:
+    """`kcm cspace --sweep`: component counts along the sweep."""
+    return {"output": path, "parameter": sw.parameter, "values": list(sw.values),
+            "components": list(sw.components), "singular_points": list(sw.singular),
+            "max_residual": max((s.residual for s in sw.spaces), default=0.0),
+            "complete": sw.complete,
+            "incomplete_values": [v for v, s in zip(sw.values, sw.spaces) if not s.complete]}

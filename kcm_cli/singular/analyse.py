@@ -5,16 +5,17 @@ self-stress (λᵀ JF = 0: joint reactions in equilibrium on every mobile link).
 where one can live (`supports.py`), derive for each support its pose conditions and its
 condition on the design parameters by statics (`statics.py`) — one ± sum per loop, an implicit
 system where several loops meet — and combine loops loaded at once into corank-2 conditions
-(Eq. 20). Witnesses (`witness.py`) check every condition numerically.
+(Eq. 20). Purely symbolic: numeric witnesses are attached by `kcm_cli.numeric.witness`.
 """
 from __future__ import annotations
 
-import time
+from dataclasses import replace
 from itertools import combinations
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import sympy
 
+from kcm_cli.deadline import Deadline, OutOfTime, as_deadline
 from kcm_cli.singular.conditions import Analysis, Condition, System
 from kcm_cli.kinematics.kcm import KCM, compile_kcm, cross, trig_normal
 from kcm_cli.io.model import Mechanism
@@ -22,32 +23,18 @@ from kcm_cli.singular.statics import (LoopStatics, chain_system, loop_statics, r
 from kcm_cli.singular.supports import Support, supports, walk_loop
 
 
-class Budget:
-    """Wall-clock budget shared by every step; `check` also reports progress."""
-
-    def __init__(self, seconds: float, progress: Optional[Callable[[str], None]] = None):
-        self.deadline = time.monotonic() + seconds
-        self.seconds = seconds
-        self.progress = progress
-
-    def check(self, label: str) -> None:
-        if self.progress:
-            self.progress(label)
-        if time.monotonic() > self.deadline:
-            raise TimeoutError(label)
-
-    @property
-    def left(self) -> float:
-        return self.deadline - time.monotonic()
-
-
-class PartialAnalysis(TimeoutError):
+class PartialAnalysis(OutOfTime):
     """The budget ran out; `analysis` holds what was finished (exit status 3)."""
 
     def __init__(self, analysis: Analysis, where: str):
-        super().__init__(f"time budget exhausted while working on {where}")
+        super().__init__(where)
         self.analysis = analysis
-        self.where = where
+
+
+def unfinished(analysis: Analysis, where: str) -> PartialAnalysis:
+    """`analysis` marked as cut short while working on `where`."""
+    return PartialAnalysis(replace(analysis, notes=analysis.notes + (f"unfinished: {where}",),
+                                   complete=False), where)
 
 
 # ---------------------------------------------------------------------------------------
@@ -285,7 +272,7 @@ def complex_of(v):
 
 
 def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support, LoopStatics, Condition]],
-                       budget: Budget) -> List[Condition]:
+                       budget: Deadline) -> List[Condition]:
     groups = set()
     by_chains = {frozenset(s.chains): i for i, (s, _, _) in enumerate(loops)}
     for i, k in combinations(range(len(loops)), 2):
@@ -345,7 +332,7 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
 # ---------------------------------------------------------------------------------------
 
 
-def _crosscheck(kcm: KCM, conditions: Sequence[Condition], budget: Budget) -> str:
+def _crosscheck(kcm: KCM, conditions: Sequence[Condition], budget: Deadline) -> str:
     """Compare the corank-1 factors with a Gröbner elimination of the reduced system."""
     from kcm_cli.singular.crosscheck import agrees, eliminate
     from kcm_cli.kinematics.kcm import reduce_kcm
@@ -353,7 +340,7 @@ def _crosscheck(kcm: KCM, conditions: Sequence[Condition], budget: Budget) -> st
     first = [c for c in conditions if c.corank == 1]
     if any(not c.factors for c in first):
         return "Gröbner cross-check skipped: some conditions are implicit or simultaneous"
-    seconds = max(1.0, min(60.0, budget.left))
+    seconds = max(1.0, min(60.0, budget.left()))
     e = eliminate(reduce_kcm(kcm), timeout=seconds)
     if e is None:
         return f"Gröbner cross-check: the elimination did not finish in {seconds:.0f} s"
@@ -382,12 +369,11 @@ def _without_repeats(conditions: List[Condition], notes: List[str]) -> List[Cond
     return out
 
 
-def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
-            progress: Optional[Callable[[str], None]] = None, kcm: Optional[KCM] = None,
-            seed: int = 0, crosscheck: bool = False) -> Analysis:
+def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadline] = None,
+            crosscheck: bool = False) -> Analysis:
     """Every component of Σ with its Grashof-type condition; raises `PartialAnalysis` with
-    what was finished when the budget runs out."""
-    budget = Budget(timeout, progress)
+    what was finished when the `deadline` passes."""
+    budget = as_deadline(deadline)
     kcm = kcm or compile_kcm(mech)
     sups, complete = supports(mech)
     notes = [] if complete else [
@@ -396,9 +382,8 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
     loops: List[Tuple[Support, LoopStatics, Condition]] = []
 
     def partial(where):
-        return PartialAnalysis(Analysis(mech.name, tuple(p.name for p in mech.parameters),
-                                        tuple(conditions), tuple(notes + [f"unfinished: {where}"]),
-                                        complete=False), where)
+        return unfinished(Analysis(mech.name, tuple(p.name for p in mech.parameters),
+                                   tuple(conditions), tuple(notes)), where)
 
     try:
         for s in sups:
@@ -420,12 +405,8 @@ def analyse(mech: Mechanism, timeout: float = 300.0, witness: bool = False,
         if crosscheck:
             budget.check("Gröbner cross-check")
             notes.append(_crosscheck(kcm, conditions, budget))
-        if witness:
-            from kcm_cli.numeric.witness import attach_witnesses
-
-            conditions = attach_witnesses(mech, kcm, conditions, budget, seed=seed)
-    except TimeoutError as e:
-        raise partial(str(e)) from None
+    except OutOfTime as e:
+        raise partial(e.where) from None
     if not sups:
         notes.append("no loop can carry a self-stress: the C-space is never singular")
     if kcm.c == kcm.p:

@@ -1,0 +1,78 @@
+"""One time budget for a whole command, shared by every stage of the pipeline.
+
+A command starts one `Deadline` (``--timeout`` seconds from now) and hands it down: the
+analysis, the witness search, the design check, assembly, C-space tracing and pictures all
+ask the same object, so the command ends on time and says what it finished (exit status 3).
+The deadline also carries the progress callback that names what is being worked on (a
+status line on a terminal), since every place that checks the time is a place worth naming.
+
+>>> d = Deadline(60)
+>>> d.expired(), d.left() > 59
+(False, True)
+>>> Deadline().left()
+inf
+>>> Deadline(0).check("loop J0-J1")
+Traceback (most recent call last):
+...
+kcm_cli.deadline.OutOfTime: time budget exhausted while working on loop J0-J1
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable, Optional
+
+Progress = Callable[[str], None]
+
+
+class OutOfTime(TimeoutError):
+    """The budget ran out; `where` names the step that was being worked on, `message` (when
+    given) says it in full ("the time budget ran out before the design was assembled")."""
+
+    def __init__(self, where: str, message: Optional[str] = None):
+        super().__init__(message or f"time budget exhausted while working on {where}")
+        self.where = where
+
+
+class Deadline:
+    """A wall-clock deadline (`time.monotonic`) and a progress callback.
+
+    `Deadline()` never expires. `share(f)` is a deadline that ends after the fraction `f`
+    of the time left (for a stage that must leave time to the stages after it).
+    """
+
+    def __init__(self, seconds: Optional[float] = None, progress: Optional[Progress] = None,
+                 *, at: Optional[float] = None):
+        if at is None and seconds is not None:
+            at = time.monotonic() + seconds
+        self.at = at  # monotonic time of the deadline, None for no deadline
+        self.progress = progress
+
+    def left(self) -> float:
+        """Seconds left (inf without a deadline; negative once expired)."""
+        return math.inf if self.at is None else self.at - time.monotonic()
+
+    def expired(self) -> bool:
+        return self.at is not None and time.monotonic() > self.at
+
+    def check(self, label: str) -> None:
+        """Name the step about to start; raise `OutOfTime` if the budget is spent."""
+        if self.progress is not None:
+            self.progress(label)
+        if self.expired():
+            raise OutOfTime(label)
+
+    def share(self, fraction: float) -> "Deadline":
+        """A deadline `fraction` of the time left from now (same progress callback)."""
+        if self.at is None:
+            return Deadline(progress=self.progress)
+        return Deadline(max(0.0, fraction * self.left()), self.progress)
+
+    def with_progress(self, progress: Optional[Progress]) -> "Deadline":
+        """The same deadline reporting to `progress`."""
+        return Deadline(at=self.at, progress=progress)
+
+
+def as_deadline(deadline: Optional[Deadline]) -> Deadline:
+    """`deadline`, or one that never expires."""
+    return deadline if deadline is not None else Deadline()

@@ -1,0 +1,120 @@
+"""C-space pictures of a 1-dof mechanism: the traced curve C_δ projected on two pose
+parameters, its singular (crossing) points marked, and the grid of a sweep of one design
+parameter that shows the curve changing topology as the design crosses a Grashof-type
+condition. The curves come from `kcm_cli.numeric.cspace`.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+
+from kcm_cli.numeric.cspace import CSpace, Sweep
+from kcm_cli.report.figures.style import COLOURS, DEFAULT_SIZE, pyplot_free_figure, save_figure
+
+
+def _segments(x: np.ndarray, y: np.ndarray, ax_angle: Tuple[bool, bool], closed: bool):
+    """Split a polyline where a wrapped angle jumps by 2π, so no line crosses the plot."""
+    if closed:
+        x, y = np.append(x, x[0]), np.append(y, y[0])
+    xs = np.mod(x + math.pi, 2 * math.pi) - math.pi if ax_angle[0] else x
+    ys = np.mod(y + math.pi, 2 * math.pi) - math.pi if ax_angle[1] else y
+    cut = np.zeros(len(xs), dtype=bool)
+    if len(xs) > 1:
+        jump = np.zeros(len(xs) - 1, dtype=bool)
+        if ax_angle[0]:
+            jump |= np.abs(np.diff(xs)) > math.pi
+        if ax_angle[1]:
+            jump |= np.abs(np.diff(ys)) > math.pi
+        cut[1:] = jump
+    start = 0
+    for k in list(np.nonzero(cut)[0]) + [len(xs)]:
+        if k - start >= 2:
+            yield xs[start:k], ys[start:k]
+        start = k
+
+
+def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = None,
+                legend: bool = True, fontsize: int = 10):
+    names = list(cs.names)
+    i, j = names.index(axes[0]), names.index(axes[1])
+    is_angle = (axes[0].startswith("theta_"), axes[1].startswith("theta_"))
+    for k, comp in enumerate(cs.components):
+        col = COLOURS[k % len(COLOURS)]
+        label = f"component {k + 1}"
+        for ci in comp:
+            c = cs.curves[ci]
+            for xs, ys in _segments(c.points[:, i], c.points[:, j], is_angle, c.closed):
+                ax.plot(xs, ys, color=col, lw=1.8, label=label)
+                label = None
+    for s in cs.singular_points:
+        ax.plot([s[axes[0]]], [s[axes[1]]], marker="X", color="#d62728", markersize=11,
+                markeredgecolor="black", linestyle="none", zorder=5,
+                label="singular point" if s is cs.singular_points[0] else None)
+    for n, is_a, setter in ((axes[0], is_angle[0], ax.set_xlim), (axes[1], is_angle[1], ax.set_ylim)):
+        if is_a:
+            setter(-math.pi, math.pi)
+    if is_angle[0]:
+        ax.set_xticks([-math.pi, -math.pi / 2, 0, math.pi / 2, math.pi])
+        ax.set_xticklabels(["−π", "−π/2", "0", "π/2", "π"])
+    if is_angle[1]:
+        ax.set_yticks([-math.pi, -math.pi / 2, 0, math.pi / 2, math.pi])
+        ax.set_yticklabels(["−π", "−π/2", "0", "π/2", "π"])
+    ax.set_xlabel(axes[0], fontsize=fontsize)
+    ax.set_ylabel(axes[1], fontsize=fontsize)
+    ax.grid(True, alpha=0.3)
+    if not cs.curves:
+        ax.text(0.5, 0.5, "empty: no configuration found", transform=ax.transAxes,
+                ha="center", va="center", fontsize=fontsize + 2, color="dimgray")
+    if title:
+        ax.set_title(title, fontsize=fontsize + 1)
+    if legend and (cs.curves or cs.singular_points):
+        ax.legend(loc="upper right", fontsize=fontsize - 1, framealpha=0.8)
+
+
+def _components_text(cs: CSpace) -> str:
+    if not cs.curves:
+        return "empty" if cs.complete else "nothing traced yet"
+    return f"{cs.n_components}{'' if cs.complete else '+'} component(s)"
+
+
+def cspace_figure(title: str, cs: CSpace, axes: Tuple[str, str],
+                  size: Tuple[int, int] = DEFAULT_SIZE):
+    """One traced C-space projected on `axes`, titled with its counts and design."""
+    fig = pyplot_free_figure(size)
+    ax = fig.add_axes([0.1, 0.1, 0.86, 0.8])
+    sing = f", {len(cs.singular_points)} singular point(s)" if cs.singular_points else ""
+    design_txt = ", ".join(f"{k}={v:g}" for k, v in cs.design.items())
+    cut = " (incomplete: budget ran out)" if not cs.complete else ""
+    _plot_space(ax, cs, axes, title=f"{title}: C-space, {_components_text(cs)}"
+                                    f"{sing}{cut}\n{design_txt}")
+    return fig
+
+
+def save_cspace(title: str, cs: CSpace, axes: Tuple[str, str], path: str,
+                size: Tuple[int, int] = DEFAULT_SIZE) -> None:
+    save_figure(cspace_figure(title, cs, axes, size), path, size)
+
+
+def sweep_figure(title: str, sw: Sweep, a: float, b: float, axes: Tuple[str, str],
+                 size: Tuple[int, int] = DEFAULT_SIZE):
+    """A grid of small C-space plots, one per design of the sweep."""
+    n = len(sw.spaces)
+    cols = min(n, 4, int(math.ceil(math.sqrt(n))))
+    rows = int(math.ceil(n / cols))
+    fig = pyplot_free_figure(size)
+    fig.suptitle(f"{title}: C-space as {sw.parameter} goes from {a:g} to {b:g}", fontsize=12)
+    for k, (v, cs) in enumerate(zip(sw.values, sw.spaces)):
+        ax = fig.add_subplot(rows, cols, k + 1)
+        sing = f", {len(cs.singular_points)} sing." if cs.singular_points else ""
+        comp = f"{cs.n_components}{'' if cs.complete else '+'} comp."
+        _plot_space(ax, cs, axes, legend=False, fontsize=8,
+                    title=f"{sw.parameter} = {v:g}: {comp}{sing}")
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.08, top=0.88, wspace=0.35, hspace=0.6)
+    return fig
+
+
+def save_sweep(title: str, sw: Sweep, a: float, b: float, axes: Tuple[str, str], path: str,
+               size: Tuple[int, int] = DEFAULT_SIZE) -> None:
+    save_figure(sweep_figure(title, sw, a, b, axes, size), path, size)

@@ -1,0 +1,261 @@
+"""Pictures of a mechanism in one configuration, optionally with its self-stress.
+
+Links are bars (two attachment points) or filled plates (three or more), R joints circles,
+P joints slider blocks on their guide lines, the base hatched. For a singular configuration
+(a condition's witness, like the paper's Figs. 2 and 4) the self-stress of the scene is
+overlaid as joint reactions.
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, List, Sequence, Tuple
+
+import numpy as np
+
+from kcm_cli.io.model import JointType
+from kcm_cli.numeric.geometry import slider_roles
+from kcm_cli.numeric.scene import Scene
+from kcm_cli.report.figures.style import COLOURS, DEFAULT_SIZE, pyplot_free_figure, save_figure
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """The outline of a plate: the convex hull of its joint points, counter-clockwise
+    (points on one line: the two ends)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    pts = np.unique(np.round(np.asarray(points, float), 12), axis=0)
+    if len(pts) <= 2:
+        return pts
+    try:
+        return pts[ConvexHull(pts).vertices]
+    except QhullError:  # collinear: the extreme points along the line
+        d = pts - pts.mean(axis=0)
+        axis = np.linalg.svd(d)[2][0]
+        t = d @ axis
+        return pts[[int(np.argmin(t)), int(np.argmax(t))]]
+
+
+def _unique(points: Sequence[np.ndarray], tol: float) -> List[np.ndarray]:
+    out: List[np.ndarray] = []
+    for p in points:
+        if all(np.linalg.norm(p - q) > tol for q in out):
+            out.append(np.asarray(p, float))
+    return out
+
+
+def figure_of(scene: Scene, size: Tuple[int, int] = DEFAULT_SIZE):
+    """The mechanism of `scene` drawn in its configuration, with its self-stress if any."""
+    from matplotlib.patches import Circle, FancyArrowPatch, Polygon, Rectangle
+    from matplotlib.transforms import Affine2D
+
+    mech = scene.mechanism
+    places = scene.places
+    title, caption = scene.title, scene.caption
+    anchors: Dict[str, List[np.ndarray]] = {l.name: [] for l in mech.links}
+    guides = []  # (guide link, point on line, unit dir, block link, block point, joint)
+    rjoints = []
+    for jp in places:
+        if jp.type is JointType.R:
+            rjoints.append(jp)
+            anchors[jp.plus].append(jp.p_plus)
+            anchors[jp.minus].append(jp.p_plus)
+        else:
+            block, guide, pb, pg, w = slider_roles(mech, jp)
+            foot = pg + ((pb - pg) @ w) * w
+            anchors[block].append(pb)
+            if guide != mech.base:
+                anchors[guide].append(pg)
+            guides.append((guide, pg, w, block, pb, foot, jp.name))
+    allpts = [p for ps in anchors.values() for p in ps] + [g[1] for g in guides] \
+        + [g[4] for g in guides]
+    allpts = np.array(allpts) if allpts else np.zeros((1, 2))
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    extent = max(float(np.max(hi - lo)), 1e-9)
+    if extent < 1e-6:
+        extent = 1.0
+    r_joint = 0.022 * extent
+    eps = 1e-6 * extent
+
+    fig = pyplot_free_figure(size)
+    top = 0.88 if title else 0.97
+    if caption:
+        import textwrap
+
+        # About 6.5 px per character at 9 pt: wrap to the picture's width, at most 3 lines.
+        width = max(30, int(size[0] / 6.5))
+        lines = textwrap.wrap(caption, width)
+        if len(lines) > 3:
+            lines = lines[:3]
+            lines[-1] = lines[-1][:max(0, width - 1)] + "…"
+        caption = "\n".join(lines)
+    n_cap = caption.count("\n") + 1 if caption else 0
+    bottom = (0.02 + 0.035 * n_cap * 600 / size[1]) if caption else 0.03
+    ax = fig.add_axes([0.03, bottom, 0.94, top - bottom])
+    ax.axis("off")
+    colour = {}
+    for k, l in enumerate(mech.mobile_links):
+        colour[l] = COLOURS[k % len(COLOURS)]
+
+    # Guides (slide lines) first, blocks later on top.
+    for guide, pg, w, block, pb, foot, jname in guides:
+        s_b = (pb - pg) @ w
+        e = 0.18 * extent
+        if guide == mech.base:
+            a, b = min(0.0, s_b) - 1.5 * e, max(0.0, s_b) + 1.5 * e
+            p0, p1 = pg + a * w, pg + b * w
+            ax.plot([p0[0], p1[0]], [p0[1], p1[1]], color="black", lw=1.6, zorder=1)
+            _hatch_line(ax, p0, p1, w, extent)
+        else:
+            a, b = min(0.0, s_b - e), max(0.0, s_b + e)
+            p0, p1 = pg + a * w, pg + b * w
+            ax.plot([p0[0], p1[0]], [p0[1], p1[1]], color=colour[guide], lw=7, alpha=0.45,
+                    solid_capstyle="butt", zorder=2)
+            ax.plot([p0[0], p1[0]], [p0[1], p1[1]], color=colour[guide], lw=1.2, zorder=2)
+
+    # Links: bars or plates.
+    for l in mech.mobile_links:
+        pts = _unique(anchors[l], eps)
+        c = colour[l]
+        if len(pts) >= 3:
+            hull = _hull(np.array(pts))
+            ax.add_patch(Polygon(hull, closed=True, facecolor=c, alpha=0.25, edgecolor=c,
+                                 lw=2.0, zorder=3))
+            centre = hull.mean(axis=0)
+        elif len(pts) == 2:
+            # Bars get thinner link by link, so that bars lying on each other (a flat,
+            # singular configuration) all stay visible.
+            k = mech.mobile_links.index(l)
+            ax.plot([pts[0][0], pts[1][0]], [pts[0][1], pts[1][1]], color=c,
+                    lw=9 - 2.5 * (k % 3), solid_capstyle="round", zorder=3 + 0.01 * k,
+                    alpha=0.9)
+            centre = (pts[0] + pts[1]) / 2
+        elif len(pts) == 1:
+            centre = pts[0]
+        else:
+            continue
+        off = np.array([0.0, 0.045 * extent])
+        if len(pts) == 2:
+            # Alternate sides and positions along the bar, so that labels of bars lying on
+            # each other do not collide.
+            k = mech.mobile_links.index(l)
+            d = pts[1] - pts[0]
+            if d[0] < -1e-9 * extent or (abs(d[0]) <= 1e-9 * extent and d[1] < 0):
+                d = -d
+            n = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-300)
+            centre = (pts[0] + pts[1]) / 2 + 0.18 * ((k % 3) - 1) * d
+            off = (0.05 if k % 2 == 0 else -0.05) * extent * n
+        ax.text(*(centre + off), l, color=c, fontsize=10, ha="center", va="center",
+                zorder=9, fontweight="bold")
+
+    # Slider blocks.
+    for guide, pg, w, block, pb, foot, jname in guides:
+        bw, bh = 0.11 * extent, 0.06 * extent
+        ang = math.degrees(math.atan2(w[1], w[0]))
+        rect = Rectangle((-bw / 2, -bh / 2), bw, bh, facecolor="white",
+                         edgecolor=colour.get(block, "black"), lw=2.0, zorder=5)
+        rect.set_transform(Affine2D().rotate_deg(ang).translate(*pb) + ax.transData)
+        ax.add_patch(rect)
+        inner = Rectangle((-bw / 2, -bh / 2), bw, bh, facecolor=colour.get(block, "grey"),
+                          alpha=0.35, lw=0, zorder=5)
+        inner.set_transform(Affine2D().rotate_deg(ang).translate(*pb) + ax.transData)
+        ax.add_patch(inner)
+        ax.text(*(pb + 0.07 * extent * np.array([-w[1], w[0]])), jname, fontsize=8,
+                color="dimgray", ha="center", va="center", zorder=9)
+
+    # Base symbols under R joints on the base.
+    for jp in rjoints:
+        if mech.base in (jp.plus, jp.minus):
+            _ground(ax, jp.p_plus, extent)
+    for jp in rjoints:
+        ax.add_patch(Circle(jp.p_plus, r_joint, facecolor="white", edgecolor="black", lw=1.6,
+                            zorder=6))
+        ax.text(jp.p_plus[0] + 1.6 * r_joint, jp.p_plus[1] + 1.6 * r_joint, jp.name,
+                fontsize=8, color="dimgray", zorder=9)
+
+    # Self-stress.
+    for col, rs in enumerate(scene.reactions):
+        big = max([np.linalg.norm(r.force) for r in rs] + [1e-300])
+        colr = "#d62728" if col == 0 else "#9467bd"
+        for r in rs:
+            f = np.linalg.norm(r.force)
+            if f > 1e-6 * big:
+                half = 0.1 * extent * (f / big) * r.force / f
+                # Beside the joint, so that a force along a bar stays visible; always
+                # on the same side of a line of action, whatever the force's sign.
+                e = r.force / f
+                if e[0] < -1e-9 or (abs(e[0]) <= 1e-9 and e[1] < 0):
+                    e = -e
+                side = 2.2 * r_joint * np.array([-e[1], e[0]])
+                a = FancyArrowPatch(tuple(r.point + side - half),
+                                    tuple(r.point + side + half),
+                                    arrowstyle="<|-|>", mutation_scale=14, color=colr,
+                                    lw=2.2, zorder=8)
+                ax.add_patch(a)
+                # The line of action, faint, through the joint.
+                ext = 0.6 * extent * r.force / f
+                ax.plot([r.point[0] - ext[0], r.point[0] + ext[0]],
+                        [r.point[1] - ext[1], r.point[1] + ext[1]], color=colr, lw=0.8,
+                        ls="--", alpha=0.5, zorder=7)
+            elif abs(r.couple) > 1e-9:
+                a = FancyArrowPatch(tuple(r.point + [0.06 * extent, 0]),
+                                    tuple(r.point + [0, 0.06 * extent]),
+                                    connectionstyle="arc3,rad=0.6", arrowstyle="-|>",
+                                    mutation_scale=12, color=colr, lw=1.8, zorder=8)
+                ax.add_patch(a)
+    _fit(ax, fig, lo, hi, 0.12 * extent)
+    if title:
+        fig.text(0.5, 0.955, title, ha="center", va="center", fontsize=12)
+    if caption:
+        fig.text(0.5, 0.01 + 0.5 * (bottom - 0.01), caption, ha="center", va="center",
+                 fontsize=9, color="dimgray", linespacing=1.3)
+    return fig
+
+
+def _fit(ax, fig, lo, hi, pad):
+    """Equal scales on both axes, the data centred, without matplotlib adjusting limits."""
+    (x0, y0), (x1, y1) = lo - pad, hi + pad
+    bbox = ax.get_position()
+    W, H = fig.get_size_inches()
+    box = (bbox.width * W) / max(bbox.height * H, 1e-9)  # width / height of the axes
+    w, h = x1 - x0, y1 - y0
+    if w / h < box:
+        cx, w = (x0 + x1) / 2, h * box
+        x0, x1 = cx - w / 2, cx + w / 2
+    else:
+        cy, h = (y0 + y1) / 2, w / box
+        y0, y1 = cy - h / 2, cy + h / 2
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal", adjustable="box")
+
+
+def _ground(ax, p, extent):
+    """The base symbol: a small triangle under the joint and a hatched bar."""
+    from matplotlib.patches import Polygon
+
+    s = 0.05 * extent
+    tri = np.array([p, p + [-s, -1.2 * s], p + [s, -1.2 * s]])
+    ax.add_patch(Polygon(tri, closed=True, facecolor="#dddddd", edgecolor="black", lw=1.2,
+                         zorder=4))
+    y = p[1] - 1.2 * s
+    ax.plot([p[0] - 1.5 * s, p[0] + 1.5 * s], [y, y], color="black", lw=1.4, zorder=4)
+    for k in range(7):
+        x = p[0] - 1.5 * s + k * 0.5 * s
+        ax.plot([x, x - 0.4 * s], [y, y - 0.45 * s], color="black", lw=0.9, zorder=4)
+
+
+def _hatch_line(ax, p0, p1, w, extent):
+    """Hatch marks under a guide line that belongs to the base."""
+    n = np.array([w[1], -w[0]])  # right-hand normal: the "ground" side
+    L = np.linalg.norm(p1 - p0)
+    step = 0.035 * extent
+    k = int(L / step)
+    for i in range(k + 1):
+        a = p0 + (i * step) * w
+        b = a + 0.03 * extent * n - 0.02 * extent * w
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="black", lw=0.8, zorder=1)
+
+
+def save_scene(scene: Scene, path: str, size: Tuple[int, int] = DEFAULT_SIZE) -> None:
+    """Draw `scene` into `path` (.png or .svg, by the suffix)."""
+    save_figure(figure_of(scene, size), path, size)
