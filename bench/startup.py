@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Start-up: short kcm commands against `python -c "import sympy"`, in one paired run.
 
-    python bench/startup.py [--runs N] [--json FILE]      # about 30-40 s with the default 7
+    python bench/startup.py [--runs N] [--json FILE]      # 30-50 s with the default 7
 
 Each round runs, for every command, an `import sympy` and right after it the command (the
 same interpreter as `kcm`), so each ratio is taken under the load of that moment; the table
