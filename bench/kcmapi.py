@@ -1,7 +1,7 @@
 """The one module of bench/ that imports kcm as a library.
 
 Everything bench needs from kcm_cli is re-exported here, so that when the package moves
-(kcm_cli.io, kcm_cli.kinematics, ... in /work/plan/LAYOUT.md) only this file changes:
+(kcm_cli.io, kcm_cli.kinematics, ...: docs/architecture.md) only this file changes:
 
     load_mechanism(path)  → Mechanism     (parameters: name, symbol, positive, angle)
     compile_kcm(mech)     → KCM           (equations, pose.symbols, pose.theta(link))
@@ -24,10 +24,10 @@ if str(ROOT) not in sys.path:  # this checkout's kcm_cli, whatever else is insta
 
 try:
     from kcm_cli import build_graph, compile_kcm, load_mechanism, reduce_kcm
-except ImportError:
-    from kcm_cli.graph import build_graph
-    from kcm_cli.kcm import compile_kcm, reduce_kcm
-    from kcm_cli.loader import load_mechanism
+except ImportError:  # before the public API
+    from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.kinematics.graph import build_graph
+    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
 
 __all__ = ["load_mechanism", "compile_kcm", "reduce_kcm", "build_graph", "is_angle",
            "angle_owner", "loop_mechanism", "branch_rule"]

@@ -73,6 +73,40 @@ def commands(path: Path) -> List[List[str]]:
     return out
 
 
+def parse(text: str) -> Dict[str, Tuple[str, str, str]]:
+    """A recorded file back into {argv: (status, stdout, stderr)}."""
+    out = {}
+    for part in text.split("=== kcm ")[1:]:
+        argv, rest = part.split("\n--- status ", 1)
+        status, rest = rest.split("\n--- stdout\n", 1)
+        stdout, stderr = rest.rsplit("--- stderr\n", 1)
+        out[argv] = (status, stdout, stderr)
+    return out
+
+
+def json_layout_only(old: str, new: str) -> List[str]:
+    """The commands of two recordings that differ only in JSON layout (same parsed JSON,
+    same status and stderr); [] when some other difference exists (None)."""
+    import json
+
+    a, b = parse(old), parse(new)
+    if a.keys() != b.keys():
+        return None
+    layout = []
+    for argv in a:
+        if a[argv] == b[argv]:
+            continue
+        (sa, oa, ea), (sb, ob, eb) = a[argv], b[argv]
+        try:
+            same = sa == sb and ea == eb and json.loads(oa) == json.loads(ob)
+        except ValueError:
+            same = False
+        if not same:
+            return None
+        layout.append(argv)
+    return layout
+
+
 def golden_name(path: Path) -> str:
     return f"{path.parent.name}__{path.stem}.txt"
 
@@ -100,6 +134,8 @@ def main(argv: Sequence[str] = ()) -> int:
     ap.add_argument("--write", action="store_true", help="(re)write the golden files")
     ap.add_argument("--only", action="append", default=[], help="file stem(s)")
     ap.add_argument("--times", action="store_true", help="print each run's wall time")
+    ap.add_argument("--json-layout", action="store_true",
+                    help="accept JSON outputs whose parsed value is unchanged (and say which)")
     args = ap.parse_args(argv)
     GOLDEN.mkdir(exist_ok=True)
     bad = 0
@@ -113,6 +149,12 @@ def main(argv: Sequence[str] = ()) -> int:
             print(f"wrote {target.relative_to(ROOT)}")
         else:
             old = target.read_text() if target.exists() else ""
+            if old != text and args.json_layout:
+                layout = json_layout_only(old, text)
+                if layout is not None:
+                    for argv in layout:
+                        print(f"JSON layout only: kcm {argv}")
+                    continue
             if old != text:
                 bad += 1
                 sys.stdout.writelines(difflib.unified_diff(
