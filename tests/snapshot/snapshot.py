@@ -135,7 +135,8 @@ def main(argv: Sequence[str] = ()) -> int:
     ap.add_argument("--only", action="append", default=[], help="file stem(s)")
     ap.add_argument("--times", action="store_true", help="print each run's wall time")
     ap.add_argument("--json-layout", action="store_true",
-                    help="accept JSON outputs whose parsed value is unchanged (and say which)")
+                    help="accept JSON outputs whose parsed value is unchanged (and say which);"
+                         " with --write, rewrite only files whose changes are all of that kind")
     args = ap.parse_args(argv)
     GOLDEN.mkdir(exist_ok=True)
     bad = 0
@@ -144,7 +145,16 @@ def main(argv: Sequence[str] = ()) -> int:
             continue
         text = run_file(path, times=args.times)
         target = GOLDEN / golden_name(path)
-        if args.write:
+        if args.write and args.json_layout:  # accept layout-only changes, nothing else
+            old = target.read_text() if target.exists() else ""
+            layout = json_layout_only(old, text) if old != text else []
+            if layout is None:
+                bad += 1
+                print(f"not written (more than JSON layout changed): {target.name}")
+            elif layout:
+                target.write_text(text)
+                print(f"wrote {target.relative_to(ROOT)} (JSON layout: {len(layout)} runs)")
+        elif args.write:
             target.write_text(text)
             print(f"wrote {target.relative_to(ROOT)}")
         else:
