@@ -27,7 +27,7 @@ parameters:
   kappa: {angle: true, value: 1.24}
   l1: {positive: true, value: 2.43}
   l2: {positive: true, value: 2.75}
-  h: {positive: true, value: 2.33}
+  h: {positive: true, value: 2.2}
   e: {positive: true, value: 1.55}
   omega: {angle: true, value: 1.82}
   l3: {positive: true, value: 0.98}

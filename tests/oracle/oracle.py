@@ -105,7 +105,13 @@ class Numeric:
         Gd = g.jacobian(dl) if d else sympy.zeros(p, 0)
         args = (u, dl)
         self._FJ = sympy.lambdify(args, [F, J], modules="numpy", cse=True)
+        # the same, entry by entry, for many configurations at once (arrays in, arrays out)
+        flat = list(F) + list(J)
+        self._FJb = sympy.lambdify(list(model.pose_symbols) + list(model.design_symbols),
+                                   flat, modules="numpy", cse=True)
         self._H = sympy.lambdify((u, dl, lam), H, modules="numpy", cse=True)
+        self._Hb = sympy.lambdify(list(model.pose_symbols) + list(model.design_symbols)
+                                  + list(lam), list(H), modules="numpy", cse=True)
         self._Fd = sympy.lambdify(args, Fd, modules="numpy", cse=True)
         self._Gd = sympy.lambdify((u, dl, lam), Gd, modules="numpy", cse=True)
         # Direction lengths |r+|, |r−| of the P joints, as functions of δ.
@@ -125,6 +131,28 @@ class Numeric:
     def FJ(self, u, delta):
         F, J = self._FJ(np.asarray(u, float), np.asarray(delta, float))
         return self._arr(F, (self.c,)), self._arr(J, (self.c, self.p))
+
+    def FJ_batch(self, U, delta):
+        """F (n, c) and JF (n, c, p) at n configurations U (n, p), one design."""
+        U = np.asarray(U, float)
+        n = U.shape[0]
+        vals = self._FJb(*U.T, *np.asarray(delta, float))
+        out = np.empty((len(vals), n))
+        for k, v in enumerate(vals):
+            out[k] = v
+        F = out[:self.c].T
+        J = out[self.c:].T.reshape(n, self.c, self.p)
+        return F, J
+
+    def H_batch(self, U, delta, LAM):
+        """Σ λ_i ∇²F_i (n, p, p) at n configurations U (n, p) with n stresses LAM (n, c)."""
+        U, LAM = np.asarray(U, float), np.asarray(LAM, float)
+        n = U.shape[0]
+        vals = self._Hb(*U.T, *np.asarray(delta, float), *LAM.T)
+        out = np.empty((len(vals), n))
+        for k, v in enumerate(vals):
+            out[k] = v
+        return out.T.reshape(n, self.p, self.p)
 
     def H(self, u, delta, lam):
         return self._arr(self._H(np.asarray(u, float), np.asarray(delta, float),
@@ -244,6 +272,30 @@ class Scaled:
         F, J = self.num.FJ(self.S * ut, delta)
         return self.D * F, (self.D[:, None] * J) * self.S[None, :]
 
+    def FJ_batch(self, UT, delta):
+        """F̃ (n, c) and JF̃ (n, c, p) at n dimensionless configurations."""
+        F, J = self.num.FJ_batch(UT * self.S[None, :], delta)
+        return F * self.D[None, :], J * self.D[None, :, None] * self.S[None, None, :]
+
+    def H_batch(self, UT, delta, LAM):
+        H = self.num.H_batch(UT * self.S[None, :], delta, LAM * self.D[None, :])
+        return H * self.S[None, :, None] * self.S[None, None, :]
+
+    def sigmas(self, UT, delta) -> np.ndarray:
+        """The singular values of JF̃ (n, c) at many configurations (0-padded if c > p)."""
+        if self.c == 0 or len(UT) == 0:
+            return np.ones((len(UT), max(self.c, 1)))
+        _, J = self.FJ_batch(np.asarray(UT), delta)
+        s = np.linalg.svd(J, compute_uv=False)
+        if s.shape[1] < self.c:
+            s = np.concatenate([s, np.zeros((len(UT), self.c - s.shape[1]))], axis=1)
+        return s
+
+    def sigma_ratios(self, UT, delta) -> np.ndarray:
+        """σ_min/σ_max of JF̃ at many configurations."""
+        s = self.sigmas(UT, delta)
+        return s[:, -1] / np.maximum(s[:, 0], 1e-300)
+
     def H(self, ut, delta, lam):
         """∂(JF̃ᵀλ)/∂ũ."""
         H = self.num.H(self.S * ut, delta, self.D * lam)
@@ -321,17 +373,140 @@ def project(sc: Scaled, ut, delta, iters: int = 40) -> Tuple[np.ndarray, float]:
     return ut, r
 
 
+def _lm_batch(sc: Scaled, delta, UT, iters: int = 60):
+    """Levenberg–Marquardt on ‖F̃‖² for many starts at once (minimum-norm form of the step,
+    Jᵀ(JJᵀ + μI)⁻¹F, μ adapted per start). Returns (ũ, F̃) after `iters` iterations: starts
+    that reached the C-space (F̃ = 0) and starts stuck at local minima of ‖F̃‖ (there
+    JF̃ᵀF̃ = 0: F̃/‖F̃‖ is a cokernel vector, a singular point of a nearby design)."""
+    UT = np.array(UT, float)
+    n = len(UT)
+    if sc.c == 0 or n == 0:
+        return UT, np.zeros((n, sc.c))
+    F, J = sc.FJ_batch(UT, delta)
+    f = np.sum(F * F, axis=1)
+    mu = np.full(n, 1e-6)
+    eye = np.eye(sc.c)[None]
+    for _ in range(iters):
+        act = np.flatnonzero((f > 1e-26) & (mu < 1e8) & np.isfinite(f))
+        if not len(act):
+            break
+        Ja, Fa = J[act], F[act]
+        G = (Ja @ np.swapaxes(Ja, 1, 2)) + mu[act, None, None] * eye
+        try:
+            y = np.linalg.solve(G, Fa[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            y = np.stack([np.linalg.lstsq(g, fa, rcond=None)[0] for g, fa in zip(G, Fa)])
+        cand = UT[act] - (np.swapaxes(Ja, 1, 2) @ y[..., None])[..., 0]
+        Fc, Jc = sc.FJ_batch(cand, delta)
+        fc = np.sum(Fc * Fc, axis=1)
+        ok = np.isfinite(fc) & (fc < f[act])
+        acc, rej = act[ok], act[~ok]
+        UT[acc], F[acc], J[acc], f[acc] = cand[ok], Fc[ok], Jc[ok], fc[ok]
+        mu[acc] = np.maximum(mu[acc] / 5, 1e-15)
+        mu[rej] *= 8
+    return UT, F
+
+
+def _random_starts(sc: Scaled, delta, m: int, rng) -> np.ndarray:
+    """m seeded starts: link angles uniform, translations solved linearly (F̃ is linear in
+    them for fixed angles: one least-squares solve per start)."""
+    UT = np.zeros((m, sc.p))
+    UT[:, sc.angle_cols] = rng.uniform(-np.pi, np.pi, (m, len(sc.angle_cols)))
+    tc = sc.trans_cols
+    if len(tc) and sc.c:
+        F, J = sc.FJ_batch(UT, delta)
+        M = J[:, :, tc]
+        A = (np.swapaxes(M, 1, 2) @ M) + 1e-14 * np.eye(len(tc))[None]
+        UT[:, tc] = -np.linalg.solve(A, (np.swapaxes(M, 1, 2) @ F[..., None])[..., 0][..., None])[..., 0]
+    return UT
+
+
+def sample_points(sc: Scaled, delta, n: int, rng, batch: int = 4096):
+    """(C-space configurations, local minima of ‖F̃‖ off the C-space with their F̃) from n
+    seeded starts (`_random_starts` + `_lm_batch`, vectorised). Angles wrapped."""
+    on: List[np.ndarray] = []
+    off: List[Tuple[np.ndarray, np.ndarray]] = []
+    done = 0
+    while done < n:
+        m = min(batch, n - done)
+        done += m
+        UT, F = _lm_batch(sc, delta, _random_starts(sc, delta, m, rng))
+        r = np.max(np.abs(F), axis=1) if sc.c else np.zeros(m)
+        fin = np.all(np.isfinite(UT), axis=1) & np.isfinite(r)
+        for k in np.flatnonzero(fin):
+            if r[k] < ASSEMBLED:
+                on.append(_wrap(UT[k]))
+            else:
+                off.append((_wrap(UT[k]), F[k]))
+    return on, off
+
+
 def sample_cspace(sc: Scaled, delta, n: int, rng) -> List[np.ndarray]:
-    """Up to n configurations on the C-space: random link angles, translations solved
-    linearly, then projected onto F̃ = 0 (those that converge)."""
-    out = []
-    for _ in range(n):
-        angles = rng.uniform(-np.pi, np.pi, len(sc.angle_cols))
-        ut = _translations(sc, angles, delta)
-        ut, r = project(sc, ut, delta)
-        if r < ASSEMBLED:
-            out.append(_wrap(ut))
-    return out
+    """Configurations on the C-space from n seeded starts: random link angles (uniform),
+    translations solved linearly, Levenberg–Marquardt onto F̃ = 0 (vectorised); those that
+    converge (max |F̃| < 1e-11), angles wrapped to (−π, π]."""
+    return sample_points(sc, delta, n, rng)[0]
+
+
+def _singular_lm_batch(sc: Scaled, delta, UT, LAM, iters: int = 10):
+    """A few Levenberg–Marquardt iterations on (F̃, JF̃ᵀλ, |λ|² − 1) = 0 for many starts at
+    once (normal equations, μ per start). Returns (ũ, λ, residual ‖·‖₂): a screen, the
+    starts that fall fastest being the ones worth solving fully."""
+    c, p = sc.c, sc.p
+    X = np.concatenate([np.array(UT, float), np.array(LAM, float)], axis=1)
+    n = len(X)
+
+    def resjac(X):
+        U, L = X[:, :p], X[:, p:]
+        F, J = sc.FJ_batch(U, delta)
+        H = sc.H_batch(U, delta, L)
+        R = np.concatenate([F, (np.swapaxes(J, 1, 2) @ L[..., None])[..., 0],
+                            (np.sum(L * L, axis=1) - 1.0)[:, None]], axis=1)
+        M = np.zeros((len(X), c + p + 1, p + c))
+        M[:, :c, :p] = J
+        M[:, c:c + p, :p] = H
+        M[:, c:c + p, p:] = np.transpose(J, (0, 2, 1))
+        M[:, -1, p:] = 2 * L
+        return R, M
+
+    R, M = resjac(X)
+    f = np.sum(R * R, axis=1)
+    mu = np.full(n, 1e-3)
+    eye = np.eye(p + c)[None]
+    for _ in range(iters):
+        A = (np.swapaxes(M, 1, 2) @ M) + mu[:, None, None] * eye
+        g = (np.swapaxes(M, 1, 2) @ R[..., None])[..., 0]
+        try:
+            step = np.linalg.solve(A, g[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            break
+        Xc = X - step
+        Rc, Mc = resjac(Xc)
+        fc = np.sum(Rc * Rc, axis=1)
+        ok = np.isfinite(fc) & (fc < f)
+        X[ok], R[ok], M[ok], f[ok] = Xc[ok], Rc[ok], Mc[ok], fc[ok]
+        mu[ok] = np.maximum(mu[ok] / 5, 1e-12)
+        mu[~ok] *= 8
+    return X[:, :p], X[:, p:], np.sqrt(f)
+
+
+def _diverse(order, pts, k: int, sep: float = 0.25) -> List[int]:
+    """Up to k indices from `order` (best first), each at max-norm distance ≥ sep (angles
+    modulo 2π) from those already taken."""
+    taken: List[int] = []
+    for i in order:
+        ok = True
+        for j in taken:
+            dd = pts[i] - pts[j]
+            dd[0::3] = np.angle(np.exp(1j * dd[0::3]))
+            if np.max(np.abs(dd)) < sep:
+                ok = False
+                break
+        if ok:
+            taken.append(int(i))
+            if len(taken) >= k:
+                break
+    return taken
 
 
 def assembly_residual(sc: Scaled, delta, rng, starts: int = 12) -> float:
@@ -402,11 +577,14 @@ class SingularSearch:
     """The best solution found of F = 0, JFᵀλ = 0, |λ| = 1 at a fixed design."""
 
     residual: float  # ‖(F̃, JF̃ᵀλ, |λ|² − 1)‖₂, dimensionless (inf: nothing assembled)
+    f_residual: float  # max |F̃| at the configuration (how far it is from the C-space)
     pose: Dict[str, float]  # the configuration (file units)
     lam: np.ndarray  # the self-stress on the dimensionless rows, |λ| = 1
     sigma_ratio: float  # σ_min/σ_max of the dimensionless JF at that configuration
+    #                     (meaningful as a C-space ratio only when f_residual is tiny)
     assembles: bool
     samples: int  # configurations sampled on the C-space
+    sample_min_ratio: float = float("nan")  # least σ_min/σ_max over those samples
     loads: Dict[str, float] = field(default_factory=dict)  # joint → |λ| on its rows
 
     def support(self, tol: float = LOADED) -> List[str]:
@@ -451,48 +629,103 @@ def _singular_lm(sc: Scaled, delta, ut0, lam0, max_nfev=300):
     return r, x
 
 
+def _project_free(fun, jac, z, iters=12, tol=1e-12):
+    """Minimum-norm Gauss–Newton onto fun = 0 (an under-determined system)."""
+    for _ in range(iters):
+        r = fun(z)
+        if not np.all(np.isfinite(r)):
+            return z, np.inf
+        nr = float(np.linalg.norm(r))
+        if nr < tol:
+            return z, nr
+        step, *_ = np.linalg.lstsq(jac(z), -r, rcond=None)
+        z = z + step
+    r = fun(z)
+    return z, float(np.linalg.norm(r)) if np.all(np.isfinite(r)) else np.inf
+
+
+def screened_starts(sc: Scaled, delta, samples: int, k: int, rng):
+    """Starts (ũ, λ) for the singular system at a design, best first, and what sampling saw.
+
+    `samples` seeded starts (link angles uniform, translations solved linearly for those
+    angles, then Levenberg–Marquardt on ‖F̃‖², all vectorised: `sample_points`) give
+    configurations on the C-space and local minima of ‖F̃‖ off it (an isolated singular
+    point of the C-space, where a component is born, is such a minimum with F̃ = 0 that no
+    sample of the C-space reaches). Every one is screened by 8 batched LM iterations on
+    the over-determined system (F̃, JF̃ᵀλ, |λ|² − 1) = 0 (λ started at the left singular
+    vector of σ_min, or at F̃/‖F̃‖ off the C-space); the k that fell furthest, spread out
+    (max-norm distance ≥ 0.25 between them), then k/4 random others, are returned.
+    Returns (starts, C-space samples, their σ_min/σ_max, off-C-space minima)."""
+    pts, off = sample_points(sc, delta, samples, rng)
+    if not pts and not off:
+        return [], pts, np.zeros(0), off
+    ratios = np.zeros(0)
+    U0 = np.array(pts + [u for u, _ in off])
+    L0 = np.zeros((len(U0), sc.c))
+    if pts:
+        _, J = sc.FJ_batch(np.array(pts), delta)
+        Uj, sv, _ = np.linalg.svd(J)
+        L0[:len(pts)] = Uj[:, :, sc.c - 1]
+        if sv.shape[1] == sc.c:
+            ratios = sv[:, -1] / np.maximum(sv[:, 0], 1e-300)
+        else:
+            ratios = np.zeros(len(pts))
+    for j, (_, f) in enumerate(off):
+        L0[len(pts) + j] = f / max(np.linalg.norm(f), 1e-300)
+    Us, Ls, rs = _singular_lm_batch(sc, delta, U0, L0, iters=8)
+    ok = np.all(np.isfinite(Us), axis=1) & np.all(np.isfinite(Ls), axis=1) & np.isfinite(rs)
+    rs[~ok] = np.inf
+    Us[~ok], Ls[~ok] = U0[~ok], L0[~ok]
+    Us = np.array([_wrap(u) for u in Us])
+    picks = _diverse(np.argsort(rs), list(Us), k)
+    rest = [i for i in range(len(Us)) if i not in set(picks)]
+    if rest:
+        picks += list(rng.choice(rest, size=min(len(rest), max(1, k // 4)), replace=False))
+    starts = [(Us[i], Ls[i] / max(np.linalg.norm(Ls[i]), 1e-300)) for i in picks]
+    return starts, pts, ratios, off
+
+
 def singular_configuration(model: Model, design: Optional[Mapping[str, float]] = None,
-                           samples: int = 120, refine: int = 12, seed: int = 0
+                           samples: int = 1000, refine: int = 12, seed: int = 0
                            ) -> SingularSearch:
     """Search for (u, λ) with F(u; δ) = 0, JFᵀλ = 0, |λ| = 1 at the FIXED design δ.
 
-    `samples` seeded configurations are put on the C-space (`sigma_profile`'s sampling:
-    random angles, translations solved linearly, Gauss–Newton onto F = 0); from the
-    `refine` with the smallest σ_min/σ_max (and a few others, for spread), Levenberg–
-    Marquardt solves the over-determined system (F̃, JF̃ᵀλ, |λ|² − 1) = 0 in the
-    dimensionless variables, λ started at the left singular vector of σ_min. Returns the best
-    solution: a small residual (≤ SINGULAR_RESIDUAL) ⇔ a singular design (see
-    `is_singular`); otherwise the residual measures, roughly, how far the design is from
-    a singular one (relative to L).
+    Starts from `screened_starts` (`samples` seeded random starts brought onto the C-space —
+    and to the local minima of ‖F̃‖ off it — by vectorised LM, screened by a few batched LM
+    iterations on the singular system), then Levenberg–Marquardt solves the over-determined
+    system (F̃, JF̃ᵀλ, |λ|² − 1) = 0 fully from the `refine` best (and a few random others)
+    in the dimensionless variables. Returns the best solution: a small residual
+    (≤ SINGULAR_RESIDUAL) ⇔ a singular design (see `is_singular`); otherwise the residual
+    measures roughly how far the design is from a singular one. Isolated singular points of
+    a 3-dof C-space are needles in it: the screening (not σ_min, which ranks the samples
+    near them poorly) is what finds them; raise `samples` for more certainty there (the
+    cost is about linear in it).
     """
     delta = design_vector(model, design)
     sc = Scaled(model, delta)
     rng = np.random.default_rng(seed)
-    pts = sample_cspace(sc, delta, samples, rng)
+    starts, pts, ratios, off = screened_starts(sc, delta, samples, refine, rng)
     names = [s.name for s in model.pose_symbols]
     if not pts:
-        res = assembly_residual(sc, delta, rng)
-        return SingularSearch(np.inf, {}, np.zeros(sc.c), 1.0, res < ASSEMBLED, 0)
-    info = [sc.left_null(ut, delta) for ut in pts]
-    order = np.argsort([r for r, _ in info])
-    picks = list(order[:refine])
-    rest = [i for i in range(len(pts)) if i not in set(picks)]
-    if rest:
-        picks += list(rng.choice(rest, size=min(len(rest), max(2, refine // 4)), replace=False))
+        res = min((float(np.max(np.abs(f))) for _, f in off), default=np.inf)
+        if not off:
+            res = assembly_residual(sc, delta, rng)
+        return SingularSearch(np.inf, np.inf, {}, np.zeros(sc.c), 1.0, res < ASSEMBLED, 0)
     best = (np.inf, None)
-    for i in picks:
-        r, x = _singular_lm(sc, delta, pts[i], info[i][1])
+    for ut0, lam0 in starts:
+        r, x = _singular_lm(sc, delta, ut0, lam0)
         if r < best[0]:
             best = (r, x)
         if best[0] < 1e-14:
             break
     r, x = best
     if x is None:
-        return SingularSearch(np.inf, {}, np.zeros(sc.c), 1.0, True, len(pts))
+        return SingularSearch(np.inf, np.inf, {}, np.zeros(sc.c), 1.0, True, len(pts))
     ut, lam = _wrap(x[:sc.p]), x[sc.p:]
-    return SingularSearch(r, dict(zip(names, map(float, sc.u_of(ut)))), lam,
-                          sc.sigma_ratio(ut, delta), True, len(pts),
-                          joint_loads(model, lam))
+    fres = float(np.max(np.abs(sc.FJ(ut, delta)[0]))) if sc.c else 0.0
+    return SingularSearch(r, fres, dict(zip(names, map(float, sc.u_of(ut)))), lam,
+                          sc.sigma_ratio(ut, delta), True, len(pts), float(ratios.min()),
+                          loads=joint_loads(model, lam))
 
 
 # ------------------------------------------------------------------ the verdict
@@ -503,11 +736,11 @@ class Verdict:
     singular: bool
     reason: str
     search: SingularSearch
-    profile_min_ratio: float
+    profile_min_ratio: float  # least σ_min/σ_max over the sampled C-space configurations
 
 
 def is_singular(model: Model, design: Optional[Mapping[str, float]] = None,
-                samples: int = 120, refine: int = 12, seed: int = 0
+                samples: int = 1000, refine: int = 12, seed: int = 0
                 ) -> Tuple[bool, Verdict]:
     """Is the design's C-space singular? Returns (verdict, evidence).
 
@@ -525,7 +758,7 @@ def is_singular(model: Model, design: Optional[Mapping[str, float]] = None,
     s = singular_configuration(model, design, samples=samples, refine=refine, seed=seed)
     if not s.assembles:
         return False, Verdict(False, "does not assemble (empty C-space)", s, float("nan"))
-    minratio = s.sigma_ratio
+    minratio = s.sample_min_ratio
     if s.residual <= SINGULAR_RESIDUAL and s.sigma_ratio <= SINGULAR_SIGMA:
         return True, Verdict(True, f"singular configuration: residual {s.residual:.2e}, "
                              f"sigma ratio {s.sigma_ratio:.2e}", s, minratio)
@@ -561,14 +794,15 @@ def weighted_norm(model: Model, v, delta0) -> float:
 def singular_designs_on_line(model: Model, v: Sequence[float],
                              design: Optional[Mapping[str, float]] = None,
                              span: float = 0.6, grid: int = 9, starts: int = 6,
-                             seed: int = 0, min_fraction: float = 0.05) -> List[LineHit]:
+                             samples: int = 300, seed: int = 0, min_fraction: float = 0.05
+                             ) -> List[LineHit]:
     """The designs δ(t) = δ0 + t·v (δ0 the file's design or `design`) whose C-space is
     singular, for t with |t|·‖v‖ ≤ span (‖v‖ weighted: lengths in units of L(δ0), angles
     in radians) and every positive parameter ≥ `min_fraction` of its δ0 value.
 
-    Method: at `grid` designs evenly spread over the range, configurations are sampled on
-    the C-space; from the `starts` with the smallest σ_min/σ_max at each, Levenberg–
-    Marquardt solves the square system (F̃(ũ; δ(t)), JF̃ᵀλ, |λ|² − 1) = 0 in (ũ, t, λ),
+    Method: at `grid` designs evenly spread over the range, `screened_starts` (`samples`
+    seeded starts, screened); from the `starts` best at each, Levenberg–Marquardt solves
+    the square system (F̃(ũ; δ(t)), JF̃ᵀλ, |λ|² − 1) = 0 in (ũ, t, λ),
     with exact first and second derivatives. A solution inside the range whose σ_min/σ_max
     is ≤ 1e-8 is a hit; hits closer than 1e-7 (relative) in t are merged. Sorted by t.
     Scale-free: multiplying every length of δ0 and of v by the same factor gives the same t.
@@ -619,13 +853,9 @@ def singular_designs_on_line(model: Model, v: Sequence[float],
     ts = lo + (hi - lo) * (np.arange(grid) + 0.5) / grid
     for t0 in ts:
         d0 = delta_at(t0)
-        pts = sample_cspace(sc, d0, max(4 * starts, 24), rng)
-        if not pts:
-            continue
-        info = [sc.left_null(ut, d0) for ut in pts]
-        order = np.argsort([r for r, _ in info])[:starts]
-        for i in order:
-            x0 = np.concatenate([pts[i], [t0], info[i][1]])
+        cands, _, _, _ = screened_starts(sc, d0, samples, starts, rng)
+        for ut0, lam0 in cands:
+            x0 = np.concatenate([ut0, [t0], lam0])
             try:
                 sol = least_squares(fun, x0, jac=jac, method="lm", xtol=1e-15, ftol=1e-15,
                                     gtol=1e-15, max_nfev=200)
@@ -736,104 +966,155 @@ def _gauss_newton(fun, jac, x, iters=60, tol=1e-14, reg=None):
     return x
 
 
+class SupportSystem:
+    """The singular system with the design free and λ restricted to a joint set:
+    x = (ũ [p], δ̃ of the free parameters [nf], λ on the support rows [ns]),
+    G(x) = (F̃, JF̃ᵀλ, |λ|² − 1) (c + p + 1 equations). δ̃ of the other parameters is held
+    at the reference design's. `support=None`: every joint."""
+
+    def __init__(self, sc: Scaled, support: Optional[Sequence[str]] = None,
+                 free: Optional[Sequence[str]] = None):
+        model = sc.model
+        self.sc = sc
+        names = [j.name for j in model.joints]
+        support = list(names if support is None else support)
+        unknown = [x for x in support if x not in names]
+        if unknown:
+            raise KeyError(f"no joint(s) {unknown}")
+        self.support = support
+        self.rows = np.array(sorted(r for j in model.joints if j.name in set(support)
+                                    for r in j.rows), int)
+        self.ns = len(self.rows)
+        fmask = np.ones(sc.d, bool) if free is None else np.array(
+            [prm.name in set(free) for prm in model.params])
+        self.fidx = np.flatnonzero(fmask)
+        self.nf = len(self.fidx)
+        self.dt0 = sc.dt_of(sc.delta0)
+        p, nf = sc.p, self.nf
+        self.dslice = slice(p, p + nf)
+        self.joint_rows = [[list(self.rows).index(r) for r in j.rows] for j in model.joints
+                           if j.name in set(support)]
+
+    def split(self, x):
+        sc = self.sc
+        p, nf = sc.p, self.nf
+        dt = self.dt0.copy()
+        dt[self.fidx] = x[p:p + nf]
+        lam = np.zeros(sc.c)
+        lam[self.rows] = x[p + nf:]
+        return x[:p], dt, lam
+
+    def pack(self, ut, dt, lam_full):
+        return np.concatenate([ut, np.asarray(dt)[self.fidx], np.asarray(lam_full)[self.rows]])
+
+    def fun(self, x):
+        ut, dt, lam = self.split(x)
+        F, J = self.sc.FJ(ut, self.sc.delta_of(dt))
+        ls = lam[self.rows]
+        return np.concatenate([F, J.T @ lam, [ls @ ls - 1.0]])
+
+    def jac(self, x):
+        sc = self.sc
+        c, p, nf = sc.c, sc.p, self.nf
+        ut, dt, lam = self.split(x)
+        delta = sc.delta_of(dt)
+        _, J = sc.FJ(ut, delta)
+        out = np.zeros((c + p + 1, p + nf + self.ns))
+        out[:c, :p] = J
+        out[:c, p:p + nf] = sc.Fd(ut, delta)[:, self.fidx]
+        out[c:c + p, :p] = sc.H(ut, delta, lam)
+        out[c:c + p, p:p + nf] = sc.Gd(ut, delta, lam)[:, self.fidx]
+        out[c:c + p, p + nf:] = J.T[:, self.rows]
+        out[-1, p + nf:] = 2 * lam[self.rows]
+        return out
+
+    # Phase-1 variants: every support joint's load |λ_j|² also pulled towards 1/n (weight
+    # 0.1), a soft push away from the smaller supports the system also admits.
+    def fun_balanced(self, x):
+        ls = x[self.sc.p + self.nf:]
+        n = len(self.joint_rows)
+        bal = [0.1 * (ls[i] @ ls[i] - 1.0 / n) for i in self.joint_rows]
+        return np.concatenate([self.fun(x), bal])
+
+    def jac_balanced(self, x):
+        off = self.sc.p + self.nf
+        ls = x[off:]
+        B = np.zeros((len(self.joint_rows), len(x)))
+        for k, i in enumerate(self.joint_rows):
+            B[k, off + np.array(i)] = 0.2 * ls[i]
+        return np.vstack([self.jac(x), B])
+
+    def reach(self, ut0, lam0, pull: float = 0.05, balance: bool = True):
+        """From (ũ0, δ̃0, λ0): a solution of G = 0 near it (phase 1 with a weak pull towards
+        δ̃0 — and the load balance — then minimum-norm polish). Returns (x, |G|)."""
+        x0 = np.concatenate([ut0, self.dt0[self.fidx], lam0])
+        mask = np.zeros(len(x0), bool)
+        mask[self.dslice] = True
+        f, j = (self.fun_balanced, self.jac_balanced) if balance else (self.fun, self.jac)
+        x = _gauss_newton(f, j, x0, iters=80, reg=(pull, x0.copy(), mask))
+        x, r = _project_free(self.fun, self.jac, x, iters=30)
+        return x, r
+
+
 def construct_singular_design(model: Model, support: Sequence[str],
                               design: Optional[Mapping[str, float]] = None,
                               free: Optional[Sequence[str]] = None, seed: int = 0,
                               attempts: int = 24, min_load: float = 1e-3,
-                              max_distance: float = 1.0, min_fraction: float = 0.05
-                              ) -> Optional[Construction]:
+                              max_distance: float = 1.0, min_fraction: float = 0.05,
+                              first: bool = False) -> Optional[Construction]:
     """A design δ near the file's (or `design`), a configuration u and a self-stress λ with
     F(u; δ) = 0, JF(u; δ)ᵀλ = 0, |λ| = 1, λ zero on the rows of every joint outside
     `support` and non-zero (≥ `min_load` of |λ|) on each joint in it.
 
     Unknowns: the dimensionless configuration, design (only the `free` parameters; all by
-    default) and the λ rows of the support. From seeded starts (C-space samples at the
-    starting design, random λ on the support) a damped Gauss–Newton first solves the
-    system with a weak pull (weight 0.05) towards the starting design, then polishes without
-    it by minimum-norm steps (so the design stays near). Accepted when the residual is below
-    1e-12, every support joint carries ≥ min_load, positive parameters keep ≥ min_fraction
-    of their starting values and the weighted distance from the start is ≤ max_distance;
-    the nearest accepted solution over `attempts` starts is returned (None if none).
-    Uses nothing but F and its derivatives: no symbolic result of kcm.
+    default) and the λ rows of the support (`SupportSystem`). From seeded starts (C-space
+    samples at the starting design, random λ on the support) a damped Gauss–Newton first
+    solves the system with a weak pull (weight 0.05) towards the starting design and a weak
+    push (weight 0.1) towards equal loads on the support joints, then polishes without
+    either by minimum-norm steps (so the design stays near). Accepted when the residual is
+    below 1e-12, every support joint carries ≥ min_load, positive parameters keep
+    ≥ min_fraction of their starting values and the weighted distance from the start is
+    ≤ max_distance; the nearest accepted solution over `attempts` starts is returned (None
+    if none). Uses nothing but F and its derivatives: no symbolic result of kcm.
     """
     delta0 = design_vector(model, design)
     sc = Scaled(model, delta0)
-    dt0 = sc.dt_of(delta0)
-    c, p, d = sc.c, sc.p, sc.d
-    names = [j.name for j in model.joints]
-    unknown = [s for s in support if s not in names]
-    if unknown:
-        raise KeyError(f"no joint(s) {unknown}")
-    rows = sorted(r for j in model.joints if j.name in set(support) for r in j.rows)
-    rows = np.array(rows, int)
-    ns = len(rows)
-    fmask = np.ones(d, bool) if free is None else np.array(
-        [prm.name in set(free) for prm in model.params])
-    fidx = np.flatnonzero(fmask)
-    nf = len(fidx)
+    system = SupportSystem(sc, support, free)
     rng = np.random.default_rng(seed)
-
-    def split(x):
-        ut = x[:p]
-        dt = dt0.copy()
-        dt[fidx] = x[p:p + nf]
-        lam = np.zeros(c)
-        lam[rows] = x[p + nf:]
-        return ut, dt, lam
-
-    def fun(x):
-        ut, dt, lam = split(x)
-        delta = sc.delta_of(dt)
-        F, J = sc.FJ(ut, delta)
-        ls = lam[rows]
-        return np.concatenate([F, J.T @ lam, [ls @ ls - 1.0]])
-
-    def jac(x):
-        ut, dt, lam = split(x)
-        delta = sc.delta_of(dt)
-        _, J = sc.FJ(ut, delta)
-        out = np.zeros((c + p + 1, p + nf + ns))
-        out[:c, :p] = J
-        out[:c, p:p + nf] = sc.Fd(ut, delta)[:, fidx]
-        out[c:c + p, :p] = sc.H(ut, delta, lam)
-        out[c:c + p, p:p + nf] = sc.Gd(ut, delta, lam)[:, fidx]
-        out[c:c + p, p + nf:] = J.T[:, rows]
-        out[-1, p + nf:] = 2 * lam[rows]
-        return out
-
     pts = sample_cspace(sc, delta0, max(attempts, 8), rng)
     if not pts:
         pts = [_translations(sc, rng.uniform(-np.pi, np.pi, len(sc.angle_cols)), delta0)
                for _ in range(attempts)]
     best: Optional[Construction] = None
-    regmask = np.zeros(p + nf + ns, bool)
-    regmask[p:p + nf] = True
     for a in range(attempts):
-        ut0 = pts[a % len(pts)]
-        lam0 = rng.normal(size=ns)
+        lam0 = rng.normal(size=system.ns)
         lam0 /= np.linalg.norm(lam0)
-        x0 = np.concatenate([ut0, dt0[fidx], lam0])
-        x = _gauss_newton(fun, jac, x0, iters=80, reg=(0.05, x0.copy(), regmask))
-        x = _gauss_newton(fun, jac, x, iters=40)
-        res = float(np.linalg.norm(fun(x)))
-        if not np.isfinite(res) or res > 1e-12:
+        x, res = system.reach(pts[a % len(pts)], lam0)
+        if not res <= 1e-12:
             continue
-        ut, dt, lam = split(x)
-        lam = lam / np.linalg.norm(lam)
-        delta = sc.delta_of(dt)
-        if np.any(sc.positive & (delta < min_fraction * np.abs(delta0))):
-            continue
-        loads = joint_loads(model, lam)
-        if min(loads[j] for j in support) < min_load:
-            continue
-        dist = float(np.linalg.norm(dt - dt0))
-        if dist > max_distance:
-            continue
-        if best is None or dist < best.distance:
-            pose = dict(zip([s.name for s in model.pose_symbols], map(float, sc.u_of(_wrap(ut)))))
-            best = Construction(design_dict(model, delta), pose, lam, res, loads,
-                                list(support), dist)
+        c = _accept(model, sc, system, x, res, delta0, min_load, max_distance, min_fraction)
+        if c is not None and (best is None or c.distance < best.distance):
+            best = c
+            if first:
+                break
     return best
+
+
+def _accept(model, sc, system, x, res, delta0, min_load, max_distance, min_fraction):
+    ut, dt, lam = system.split(x)
+    lam = lam / np.linalg.norm(lam)
+    delta = sc.delta_of(dt)
+    if np.any(sc.positive & (delta < min_fraction * np.abs(delta0))):
+        return None
+    loads = joint_loads(model, lam)
+    if min(loads[j] for j in system.support) < min_load:
+        return None
+    dist = float(np.linalg.norm(dt - sc.dt_of(delta0)))
+    if dist > max_distance:
+        return None
+    pose = dict(zip([s.name for s in model.pose_symbols], map(float, sc.u_of(_wrap(ut)))))
+    return Construction(design_dict(model, delta), pose, lam, res, loads,
+                        list(system.support), dist)
 
 
 def component_codimension(model: Model, con: Construction, rtol: float = 1e-8) -> int:
