@@ -65,6 +65,7 @@ class Model:
     equations: object  # sympy Matrix, c x 1, FORMAT.md's row order
     pose_symbols: tuple  # theta_L, x_L, y_L for each mobile link, in file order
     design_symbols: tuple
+    kcm: object = None  # kcm's compiled KCM (opaque here: for `numeric_kcm` only)
 
     @property
     def c(self) -> int:
@@ -113,7 +114,15 @@ def model_of(mech) -> Model:
     mobile = tuple(l.name for l in mech.links if l.name != mech.base)
     return Model(mech.name, getattr(mech, "source", "<memory>"), params, mech.base, mobile,
                  tuple(joints), kcm.equations, tuple(kcm.pose.symbols),
-                 tuple(p.symbol for p in mech.parameters))
+                 tuple(p.symbol for p in mech.parameters), kcm)
+
+
+def numeric_kcm(model: Model):
+    """kcm's own numeric KCM (`NumericKCM`) of a model, to cross-check the oracle's
+    independent lambdification of F and JF (tests only; the oracle never uses it)."""
+    if NumericKCM is None:  # pragma: no cover
+        raise RuntimeError("kcm_cli has no NumericKCM")
+    return NumericKCM(model.kcm)
 
 
 def load(path) -> Model:
