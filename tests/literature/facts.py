@@ -463,6 +463,39 @@ def rrr_two_legs(d: Design, i: int, j: int) -> float:
     return min_pm_sum(bb, [d[f"l{i}"], d[f"l{i + 3}"], pp, d[f"l{j}"], d[f"l{j + 3}"]])
 
 
+def rrr_two_legs_region(d: Design, i: int, j: int) -> List[Dict]:
+    """3rrr_general.yaml, legs i and j flattened: for every sign choice of
+    |Bi Bj| = ei li + ei' l(i+3) + ea |Pi Pj| + ej' l(j+3) + ej lj (all along the line
+    Bi → Bj), the factor's relative value, the platform pose there (Pi on the line, the
+    side Pi Pj along it) and whether the third leg k closes: |l_k − l_k+3| ≤ |Bk Pk| ≤
+    l_k + l_k+3 (the region of the component)."""
+    B, P = _anchors(d)
+    B = [np.asarray(b, float) for b in B]
+    P = [np.asarray(q, float) for q in P]
+    i0, j0 = i - 1, j - 1
+    k0 = 3 - i0 - j0
+    bb = float(np.linalg.norm(B[j0] - B[i0]))
+    u = (B[j0] - B[i0]) / bb
+    pij = P[j0] - P[i0]
+    pp = float(np.linalg.norm(pij))
+    out = []
+    for e1, e4, ea, e5, e2 in product((1, -1), repeat=5):
+        v = bb - (e1 * d[f"l{i}"] + e4 * d[f"l{i + 3}"] + ea * pp + e5 * d[f"l{j + 3}"]
+                  + e2 * d[f"l{j}"])
+        Pi = B[i0] + (e1 * d[f"l{i}"] + e4 * d[f"l{i + 3}"]) * u
+        phi = math.atan2(ea * u[1], ea * u[0]) - math.atan2(pij[1], pij[0])
+        R = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+        Pk = Pi + R @ (P[k0] - P[i0])
+        dist = float(np.linalg.norm(Pk - B[k0]))
+        lo = abs(d[f"l{k0 + 1}"] - d[f"l{k0 + 4}"])
+        hi = d[f"l{k0 + 1}"] + d[f"l{k0 + 4}"]
+        out.append({"signs": (e1, e4, ea, e5, e2),
+                    "value": _rel(v, bb, d[f"l{i}"], d[f"l{i + 3}"], pp, d[f"l{j}"],
+                                  d[f"l{j + 3}"]),
+                    "distance": dist, "closes": lo <= dist <= hi})
+    return out
+
+
 def rpr_two_legs(d: Design, i: int, j: int) -> float:
     """3rpr_general.yaml, legs i and j (the paper's Eq. 19 in these coordinates):
     min |±|Bi Bj| ± |Pi Pj| ± di ± d(i+3) ± dj ± d(j+3)| (relative)."""

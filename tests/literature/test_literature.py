@@ -36,7 +36,7 @@ import fk  # noqa: E402
 import generate  # noqa: E402
 import oracle as O  # noqa: E402
 
-STATIC = sorted(p.name for p in HERE.glob("*.yaml"))
+STATIC = sorted(p.name for p in HERE.glob("*.yaml") if not p.name.startswith("."))
 GENERATED = {"chain1": generate.fourbar_chain(1), "chain3": generate.fourbar_chain(3),
              "chain8": generate.fourbar_chain(8), "bent0": generate.bent_6r(0),
              "bent4": generate.bent_6r(4), "bent6": generate.bent_6r(6),
@@ -178,25 +178,40 @@ def test_watt_formula_is_sufficient(which):
         assert len(ev.search.support(1e-6)) == 7
 
 
-def test_issue9_formula_exactly_at_right_angle():
+def _issue9(g1, a, s1, g2, c, s2):
+    """Issue 9's formula, as typed there, relative to its largest term."""
+    terms = [c ** 2 * g2 ** 2 * (g1 ** 2 + a ** 2 - s1 ** 2) ** 2,
+             a ** 2 * g1 ** 2 * (g2 ** 2 + c ** 2 - s2 ** 2) ** 2,
+             -4 * a ** 2 * c ** 2 * g1 ** 2 * g2 ** 2]
+    return abs(sum(terms)) / max(abs(t) for t in terms)
+
+
+@pytest.mark.parametrize("which", ["watt2.yaml", "watt1.yaml"])
+def test_issue9_formula_exactly_at_right_angle(which):
     """Issue 9's formula c²g2²(g1² + a² − s1²)² + a²g1²(g2² + c² − s2²)² − 4a²c²g1²g2² = 0
-    (its γ = π/2 case) on a Watt II design constructed with ζ − η = π/2 held fixed."""
-    m = cases.model("watt2.yaml")
-    d = cases.file_design("watt2.yaml")
-    start = dict(d, zeta=d["eta"] + math.pi / 2)
-    free = [p.name for p in m.params if p.name not in ("eta", "zeta")]
+    (the γ = π/2 case of `two_triangle_condition`) on a design constructed with the angle
+    offset held at π/2: Watt II (ζ − η = π/2; g1 = |O A0|, a = |O A|, s1 = l1 ± l2, g2 =
+    |O C0|, c = |O C|, s2 = l3 ± l4) and Watt I (κ − ω = π/2; g1 = b, a = c, s1 = g ± l1,
+    g2 = p, c = q, s2 = l3 ± l4)."""
+    m = cases.model(which)
+    d = cases.file_design(which)
+    if which == "watt2.yaml":
+        start, fixed = dict(d, zeta=d["eta"] + math.pi / 2), ("eta", "zeta")
+    else:
+        start, fixed = dict(d, omega=d["kappa"] - math.pi / 2), ("kappa", "omega")
+    free = [p.name for p in m.params if p.name not in fixed]
     c = O.construct_singular_design(m, [j.name for j in m.joints], design=start, free=free,
                                     seed=3, attempts=16, max_distance=3, first=True)
     assert c is not None
     e = c.design
-    best = np.inf
-    for s1 in (e["l1"] + e["l2"], abs(e["l1"] - e["l2"])):
-        for s2 in (e["l3"] + e["l4"], abs(e["l3"] - e["l4"])):
-            g1, a, g2, cc = e["g1"], e["a"], e["g2"], e["c"]
-            terms = [cc ** 2 * g2 ** 2 * (g1 ** 2 + a ** 2 - s1 ** 2) ** 2,
-                     a ** 2 * g1 ** 2 * (g2 ** 2 + cc ** 2 - s2 ** 2) ** 2,
-                     -4 * a ** 2 * cc ** 2 * g1 ** 2 * g2 ** 2]
-            best = min(best, abs(sum(terms)) / max(abs(t) for t in terms))
+    if which == "watt2.yaml":
+        tri1 = (e["g1"], e["a"], (e["l1"] + e["l2"], abs(e["l1"] - e["l2"])))
+        tri2 = (e["g2"], e["c"], (e["l3"] + e["l4"], abs(e["l3"] - e["l4"])))
+    else:
+        tri1 = (e["b"], e["c"], (e["g"] + e["l1"], abs(e["g"] - e["l1"])))
+        tri2 = (e["p"], e["q"], (e["l3"] + e["l4"], abs(e["l3"] - e["l4"])))
+    best = min(_issue9(tri1[0], tri1[1], s1, tri2[0], tri2[1], s2)
+               for s1 in tri1[2] for s2 in tri2[2])
     assert best < 1e-10
 
 
@@ -213,6 +228,42 @@ def test_all_legs_is_a_double_assembly(name, measure):
     c = cases.construction(name, "all_legs")
     assert measure(c.design) < 1e-9
     assert measure(cases.file_design(name)) > 1e-3
+
+
+def _rrr_legs12_designs():
+    """3rrr_general.yaml at the file's lengths with b2x solved from each legs-1-2 factor
+    b2x = e1 l1 + e4 l4 + ea a2x + e5 l5 + e2 l2 (B1 B2 stays the x axis)."""
+    d = cases.file_design("3rrr_general.yaml")
+    out = []
+    for e1, e4, ea, e5, e2 in __import__("itertools").product((1, -1), repeat=5):
+        b = e1 * d["l1"] + e4 * d["l4"] + ea * d["a2x"] + e5 * d["l5"] + e2 * d["l2"]
+        if b > 0.3:
+            dd = dict(d, b2x=b)
+            reg = [r for r in facts.rrr_two_legs_region(dd, 1, 2) if r["value"] < 1e-12]
+            out.append(((e1, e4, ea, e5, e2), dd, any(r["closes"] for r in reg)))
+    return out
+
+
+def test_rrr_loop_factor_singular_iff_third_leg_closes():
+    """Issue 9, item 1, on the general 3-RRR: a design on a two-leg loop factor is singular
+    exactly when the third leg closes at the flattened configuration (explicit region,
+    facts.rrr_two_legs_region) — here one design each way."""
+    m = cases.model("3rrr_general.yaml")
+    designs = _rrr_legs12_designs()
+    closing = [x for x in designs if x[2]]
+    failing = [x for x in designs if not x[2]]
+    assert closing and failing
+    for signs, dd, closes in (closing[0], failing[0]):
+        sing, ev = O.is_singular(m, dd)
+        assert sing == closes, (signs, ev.reason)
+
+
+@pytest.mark.slow
+def test_rrr_loop_factor_region_every_sign():
+    m = cases.model("3rrr_general.yaml")
+    for signs, dd, closes in _rrr_legs12_designs():
+        sing, ev = O.is_singular(m, dd, samples=2000)
+        assert sing == closes, (signs, ev.reason)
 
 
 def test_prr_closed_form_is_sufficient():
