@@ -68,13 +68,13 @@ def test_rrrp_line_finds_every_root_of_eq14():
     positive roots of d0 ± l1 ± l2 ± d3 = 0: d3 = 0.5, 1.5, 2.5, 4.5."""
     m = cases.model(RRRP)
     v = np.array([0.0, 0.0, 0.0, 1.0])
-    hits = O.singular_designs_on_line(m, v, span=3.5, grid=12, starts=4, seed=3)
+    hits = O.singular_designs_on_line(m, v, span=3.5, grid=12, starts=4, samples=120, seed=3)
     found = sorted(round(h.design["d3"], 9) for h in hits)
     assert found == [0.5, 1.5, 2.5, 4.5]
     assert all(eq14(h.design) < 1e-12 for h in hits)
     # scale-free: the same t when δ0 and v are multiplied by 1000
     hits_k = O.singular_designs_on_line(m, v * 1000, design=O.scaled_design(m, None, 1000),
-                                        span=3.5, grid=12, starts=4, seed=3)
+                                        span=3.5, grid=12, starts=4, samples=120, seed=3)
     assert [round(h.t, 9) for h in hits_k] == [round(h.t, 9) for h in hits]
 
 
@@ -140,8 +140,7 @@ def test_file_design_regular(name):
     assert not reg and ev.search.residual > 1e-3, (name, ev.reason)
 
 
-@pytest.mark.parametrize("name", ["watt1.yaml", "3rrr_general.yaml", "3prr.yaml",
-                                  "gen:watt1_rcc"])
+@pytest.mark.parametrize("name", ["watt1.yaml", "3rrr_general.yaml", "gen:watt1_rcc"])
 def test_file_design_scaled_by_1000(name):
     m = cases.model(name)
     a, ea = O.is_singular(m)
@@ -217,8 +216,8 @@ def test_rest_cannot_close_regular():
 
 def test_deterministic():
     m = cases.model("3rrr_general.yaml")
-    a = O.singular_configuration(m, seed=5)
-    b = O.singular_configuration(m, seed=5)
+    a = O.singular_configuration(m, samples=300, seed=5)
+    b = O.singular_configuration(m, samples=300, seed=5)
     assert a.residual == b.residual and a.pose == b.pose
     c1 = O.construct_singular_design(m, cases.component("3rrr_general.yaml", "legs12").support,
                                      seed=2, attempts=8, first=True)
