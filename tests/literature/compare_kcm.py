@@ -15,6 +15,7 @@ condition with the oracle and facts.py:
   ×1000.
 
     python tests/literature/compare_kcm.py [FILE ...] [--out results.json] [--kcm-json DIR]
+                                           [--check] [--audit]
 
 `--kcm-json DIR` reads `g_<stem>.json` from DIR instead of running `kcm grashof` (it can take
 minutes on some files).
@@ -328,8 +329,18 @@ def main(argv=None):
     ap.add_argument("--out", default=None)
     ap.add_argument("--kcm-json", default=None)
     ap.add_argument("--check", action="store_true", help="also run kcm check")
+    ap.add_argument("--audit", action="store_true",
+                    help="only the factor audit (needs --kcm-json)")
     a = ap.parse_args(argv)
     files = [Path(f) for f in a.files] or [HERE / f for f in sorted(facts.COMPONENTS)]
+    if a.audit:
+        out = {}
+        for f in files:
+            out[f.name] = factor_audit(f, Path(a.kcm_json) / f"g_{f.stem}.json")
+            print(f.name, json.dumps(out[f.name], default=float), flush=True)
+        if a.out:
+            Path(a.out).write_text(json.dumps(out, indent=1, default=float))
+        return
     results = []
     for f in files:
         kj = Path(a.kcm_json) / f"g_{f.stem}.json" if a.kcm_json else None

@@ -31,7 +31,8 @@ in the dimensionless variables from seeded generators, so results are determinis
 Functions
 ---------
 - `singular_configuration(model, design)`: best (residual, u, λ) of F = 0, JFᵀλ = 0,
-  |λ| = 1 at a fixed design (multi-start Levenberg–Marquardt).
+  |λ| = 1 at a fixed design (vectorised seeded sampling of the C-space and of the local
+  minima of |F| off it, batched screening, then multi-start Levenberg–Marquardt).
 - `sigma_profile(model, design)`: sampled C-space configurations with σ_min/σ_max of the
   dimensionless JF at each, and whether the design assembles.
 - `singular_designs_on_line(model, v, ...)`: the t where δ0 + t·v is singular.
@@ -43,6 +44,11 @@ Functions
 - `candidate_supports(model)`, `component_codimension(...)`: the joint sets that can carry
   a self-stress (graph counting), and the codimension in design space of a component at a
   constructed point.
+
+Limits (measured, see tests): on designs found singular along random lines the fixed-design
+search agreed 99/99 times (1000 samples); isolated singular points of 3-dof C-spaces at
+near-cusp designs of the discriminant (three FK roots close) may need `samples=3000`.
+Designs within ~1e-8 (relative) of a singular one are called singular.
 """
 from __future__ import annotations
 
@@ -550,7 +556,7 @@ class Profile:
 def sigma_profile(model: Model, design: Optional[Mapping[str, float]] = None,
                   samples: int = 200, seed: int = 0) -> Profile:
     """Sample the C-space of a design: `samples` seeded random starts (link angles uniform,
-    translations solved linearly, projected onto F = 0 by Gauss–Newton); at each
+    translations solved linearly, Levenberg–Marquardt onto F = 0, vectorised); at each
     configuration reached, σ_min/σ_max of the dimensionless JF (scale-free). `assembles` is
     whether any configuration exists (when no start converges, a further LM minimisation of
     |F| decides, its least residual reported)."""
@@ -558,7 +564,7 @@ def sigma_profile(model: Model, design: Optional[Mapping[str, float]] = None,
     sc = Scaled(model, delta)
     rng = np.random.default_rng(seed)
     pts = sample_cspace(sc, delta, samples, rng)
-    ratios = np.array([sc.sigma_ratio(ut, delta) for ut in pts])
+    ratios = sc.sigma_ratios(np.array(pts), delta) if pts else np.zeros(0)
     res = 0.0
     if not pts:
         res = assembly_residual(sc, delta, rng)
