@@ -226,7 +226,7 @@ def test_base_only_nothing_to_assemble(tmp_path, capsys):
 
 
 def test_design_not_finite_at_set_values(tmp_path, capsys):
-    from kcm_cli.io.design import design_problems
+    from kcm_cli.io.design import DesignError, design_problems
 
     path = write(tmp_path, SINGULAR_AT_SET)
     mech = load_mechanism(path)
@@ -235,7 +235,7 @@ def test_design_not_finite_at_set_values(tmp_path, capsys):
     assert len(bad) == 2
     assert bad[0].startswith("joints[1].points[1][0] = 1/(l1 - l2) is not finite at l1 = 1")
     assert bad[1].startswith("joints[2].points[0][0] = sqrt(l3 - 2) is not a real number")
-    with pytest.raises(AssemblyError, match="not finite"):
+    with pytest.raises(DesignError, match="not finite"):  # resolve_design refuses it
         assemble(NumericKCM(compile_kcm(mech)), {"l2": 1.0})
     code, out, err = kcm(capsys, "assemble", path, "--set", "l2=1,l3=1")
     assert code == 2 and "Traceback" not in err

@@ -1,17 +1,158 @@
-"""Designs: numeric values for the design parameters, and whether the mechanism can be
-evaluated there.
+"""The one design resolver: a mechanism's file values, overridden by name, into a numeric
+design δ — or one `DesignError` that says why there is none.
 
-The loader refuses coordinates that are not finite or not real at the file's own values;
-a design given on the command line (`--set`) can still reach such a point (1/(l1 − l2) at
-l1 = l2), and `design_problems` says so, joint by joint, before any numeric work.
+Every stage that needs numbers for the design parameters (`kcm check`, `assemble`,
+`cspace`, `draw`, `report`, `jacobian --at`, and the library functions behind them) gets
+them from `resolve_design`, so a design means the same everywhere. The policy, in the order
+it is checked:
+
+1. every override names a parameter of the file (else: the unknown names, and the file's);
+2. every parameter has a value, from the file or an override (else: which have none);
+3. every value keeps the parameter's declared assumptions (``positive``: > 0,
+   ``nonzero``: ≠ 0) — the analysis assumed them, so its conditions say nothing outside;
+4. every joint coordinate is a finite real number there, and every slide direction is
+   non-zero (`design_problems`). The loader refuses such coordinates at the file's own
+   values; an override can still reach one (1/(l1 − l2) at l1 = l2).
+
+numpy is imported only when a design is checked or turned into a vector, so that importing
+this module costs nothing at start-up.
 """
 from __future__ import annotations
 
-from typing import Dict, List, Sequence
-
-import numpy as np
+from collections.abc import Mapping
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 _COORDS: Dict[int, tuple] = {}  # id(mechanism): (mechanism, items, lambdified coordinates)
+
+
+class DesignError(ValueError):
+    """No numeric design: the message says why, in the words the CLI prints.
+
+    `kind` is ``"unknown"``, ``"missing"``, ``"assumption"`` (one message each) or
+    ``"coordinates"`` (`problems` holds one line per coordinate, joined by ``; `` in the
+    message).
+    """
+
+    def __init__(self, kind: str, problems: Sequence[str]):
+        self.kind = kind
+        self.problems: Tuple[str, ...] = tuple(problems)
+        super().__init__("; ".join(self.problems))
+
+
+class Design(Mapping):
+    """A numeric design δ: parameter name → value, for every parameter, in file order.
+
+    Immutable; `vector` is δ as a numpy array in the same order (a fresh copy each time).
+
+    >>> from kcm_cli.io.loader import load_mechanism_text
+    >>> mech = load_mechanism_text(
+    ...     "parameters: {l: {value: 2, positive: true}, e: 0.5}\\n"
+    ...     "links: [ground, bar]\\nbase: ground\\njoints:\\n"
+    ...     "  - {type: R, links: [ground, bar], points: [[l, e], [0, 0]]}\\n")
+    >>> d = resolve_design(mech, {"e": -1})
+    >>> d
+    Design(l=2, e=-1)
+    >>> list(d.items()), d.vector.tolist()
+    ([('l', 2.0), ('e', -1.0)], [2.0, -1.0])
+    """
+
+    __slots__ = ("mechanism", "_names", "_values")
+
+    def __init__(self, mechanism, values: Sequence[float]):
+        object.__setattr__(self, "mechanism", mechanism)
+        object.__setattr__(self, "_names", tuple(p.name for p in mechanism.parameters))
+        object.__setattr__(self, "_values", tuple(float(v) for v in values))
+
+    def __setattr__(self, name, value):
+        raise AttributeError("a Design is immutable")
+
+    def __getitem__(self, name: str) -> float:
+        try:
+            return self._values[self._names.index(name)]
+        except ValueError:
+            raise KeyError(name) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    @property
+    def vector(self):
+        """δ as a float numpy array, in the file's parameter order."""
+        import numpy as np
+
+        return np.array(self._values, dtype=float)
+
+    def __repr__(self) -> str:
+        return "Design(" + ", ".join(f"{n}={v:g}" for n, v in zip(self._names, self._values)) + ")"
+
+
+def resolve_design(mech, overrides: Optional[Mapping] = None) -> Design:
+    """The numeric design of `mech`: its file values, overridden by `overrides`.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The loaded mechanism.
+    overrides : mapping, optional
+        Parameter name (or sympy symbol) → value; names not given keep the file's value.
+        A `Design` of the same mechanism is returned as it is.
+
+    Returns
+    -------
+    Design
+        Every parameter's value, in file order.
+
+    Raises
+    ------
+    DesignError
+        With the policy of the module docstring: an unknown name, a parameter without a
+        value, a broken assumption, or coordinates that are not finite real numbers there.
+
+    Examples
+    --------
+    >>> from kcm_cli.io.loader import load_mechanism_text
+    >>> mech = load_mechanism_text(
+    ...     "parameters: {l: {value: 2, positive: true}, e: 0.5}\\n"
+    ...     "links: [ground, bar]\\nbase: ground\\njoints:\\n"
+    ...     "  - {type: R, links: [ground, bar], points: [[l, e], [0, 0]]}\\n")
+    >>> resolve_design(mech, {"l": 3})
+    Design(l=3, e=0.5)
+    >>> resolve_design(mech, {"l": -1})
+    Traceback (most recent call last):
+    ...
+    kcm_cli.io.design.DesignError: l is declared positive, got -1
+    >>> resolve_design(mech, {"k": 1})
+    Traceback (most recent call last):
+    ...
+    kcm_cli.io.design.DesignError: unknown design parameter(s) k; the file has l, e
+    """
+    if isinstance(overrides, Design) and overrides.mechanism is mech:
+        return overrides
+    given: Dict[str, float] = {}
+    for k, v in (overrides or {}).items():
+        given[getattr(k, "name", k)] = float(v)
+    names = [p.name for p in mech.parameters]
+    unknown = [n for n in given if n not in names]
+    if unknown:
+        raise DesignError("unknown", [f"unknown design parameter(s) {', '.join(unknown)}; "
+                                      "the file has " + ", ".join(names)])
+    missing = [p.name for p in mech.parameters if p.value is None and p.name not in given]
+    if missing:
+        raise DesignError("missing", [f"no value for design parameter(s) {', '.join(missing)}"
+                                      ": give them in the file or with --set NAME=VALUE"])
+    values = [given.get(p.name, p.value) for p in mech.parameters]
+    for p, v in zip(mech.parameters, values):
+        if p.positive and v <= 0:
+            raise DesignError("assumption", [f"{p.name} is declared positive, got {v:g}"])
+        if p.nonzero and v == 0:
+            raise DesignError("assumption", [f"{p.name} is declared nonzero, got 0"])
+    bad = design_problems(mech, values)
+    if bad:
+        raise DesignError("coordinates", bad)
+    return Design(mech, values)
 
 
 def _coordinates(mech):
@@ -43,11 +184,12 @@ def _coordinates(mech):
 def design_problems(mech, delta: Sequence[float]) -> List[str]:
     """Why the design δ cannot be evaluated: joint coordinates that are not finite real
     numbers there (1/(l1 − l2) at l1 = l2, sqrt(l3 − 2) at l3 = 1), slide directions that
-    vanish. The loader refuses these at the file's own values; `--set` can still reach them.
-    [] when the design is fine."""
+    vanish. [] when the design is fine; `resolve_design` raises with these lines."""
     items, fn = _coordinates(mech)
     if fn is None:
         return []
+    import numpy as np
+
     delta = np.asarray(delta, float)
     with np.errstate(all="ignore"):
         values = fn(delta)

@@ -24,7 +24,6 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from kcm_cli.deadline import Deadline, OutOfTime
-from kcm_cli.io.design import design_problems
 from kcm_cli.numeric.lambdified import NumericKCM
 
 TWO_PI = 2.0 * math.pi
@@ -389,9 +388,6 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
     why = nothing_to_compute(num, "assemble")
     if why:
         raise AssemblyError(why)
-    bad = design_problems(num.kcm.mechanism, delta)
-    if bad:
-        raise AssemblyError("; ".join(bad))
     work = Work(deadline)
     names = [s.name for s in num.pose]
     notes: List[str] = []

@@ -28,6 +28,7 @@ import sympy
 
 from kcm_cli.deadline import Deadline
 from kcm_cli.singular.conditions import Analysis, Condition
+from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 from kcm_cli.io.printing import ordered_sstr
 
@@ -395,17 +396,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     >>> # r = check_design(mech, analyse(mech), {"d0": 0.5, "l1": 2, "l2": 1.5, "d3": 1})
     >>> # r.regular, r.nearest.factor  ->  (False, 'd0 + l1 - l2 - d3') for the RRRP
     """
-    values = {p.name: p.value for p in mech.parameters}
-    for k, v in (design or {}).items():
-        k = getattr(k, "name", k)
-        if k not in values:
-            raise KeyError(k)
-        values[k] = float(v)
-    missing = [n for n, v in values.items() if v is None]
-    if missing:
-        raise ValueError("no value for parameter(s) " + ", ".join(missing)
-                         + " (give them in the file or with --set)")
-    x0 = np.array([float(values[p.name]) for p in mech.parameters])
+    x0 = resolve_design(mech, design).vector
     space = _Space(mech, x0)
     by_name = {p.name: p.symbol for p in mech.parameters}
     checks: List[ConditionCheck] = []

@@ -16,7 +16,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from kcm_cli.deadline import Deadline
-from kcm_cli.io.design import design_problems
+from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
 from kcm_cli.numeric.assembly import (TWO_PI, AssemblyError, Work, angle_mask, dedupe, newton,
@@ -242,9 +242,6 @@ def trace_cspace(num: NumericKCM, design: Optional[Dict] = None, step: float = 0
     why = one_dof_problem(num.p, num.c)
     if why:
         raise NotOneDof(why)
-    bad = design_problems(num.kcm.mechanism, delta)
-    if bad:
-        raise AssemblyError("; ".join(bad))
     work = Work(deadline, trace_work(num) if max_work is None else max_work)
     mask = angle_mask(num)
     scale = pose_scale(num, delta)
@@ -365,10 +362,7 @@ def sweep_cspace(mech: Mechanism, parameter: str, a: float, b: float, n: int,
     """The C-space for n designs with `parameter` from a to b, and its component counts.
     Each design's trace has its own work budget; past the `deadline` no further design is
     traced (the sweep then has fewer values than `requested`)."""
-    names = [p.name for p in mech.parameters]
-    if parameter not in names:
-        raise ValueError(f"--sweep: unknown design parameter '{parameter}'; expected one of "
-                         + ", ".join(names))
+    resolve_design(mech, {**dict(design or {}), parameter: a})  # a design at the start
     refuse_not_one_dof(mech)
     num = NumericKCM(kcm or compile_kcm(mech))
     values = tuple(float(v) for v in np.linspace(a, b, n)) if n > 1 else (float(a),)
@@ -399,6 +393,12 @@ def default_axes(cs: CSpace) -> Tuple[str, str]:
                      if not n.startswith("theta_") and span[i] > 1e-6), key=lambda i: -span[i])
     order += [i for i in range(len(names)) if i not in order]
     return names[order[0]], names[order[1]]
+
+
+def sweep_axes(sw: Sweep) -> Tuple[str, str]:
+    """The axes of a sweep's picture: `default_axes` of its first C-space with a curve."""
+    first = next((c for c in sw.spaces if c.curves), sw.spaces[0])
+    return default_axes(first)
 
 
 def check_axes(names: Sequence[str], axes: Sequence[str]) -> None:

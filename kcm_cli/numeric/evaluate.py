@@ -11,6 +11,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import sympy
 
+from kcm_cli.io.design import resolve_design
 from kcm_cli.kinematics.kcm import KCM, Reduction
 
 RTOL = 1e-9  # the rank rule of numeric.NumericKCM.rank: σ > RTOL · max(σ_max, 1)
@@ -33,26 +34,6 @@ class Evaluation:
     def corank(self) -> int:
         """Rank deficiency of the rows (the cokernel dimension of Sec. 3)."""
         return self.rows - self.rank
-
-
-def design_values(kcm: KCM, overrides: Optional[Mapping[str, float]] = None) -> Dict[str, float]:
-    """The file's design values, overridden by name; ValueError names what has no value."""
-    out: Dict[str, float] = {}
-    overrides = dict(overrides or {})
-    unknown = sorted(set(overrides) - {p.name for p in kcm.mechanism.parameters})
-    if unknown:
-        raise ValueError("unknown design parameter(s): " + ", ".join(unknown))
-    missing = []
-    for p in kcm.mechanism.parameters:
-        v = overrides.get(p.name, p.value)
-        if v is None:
-            missing.append(p.name)
-        else:
-            out[p.name] = float(v)
-    if missing:
-        raise ValueError("no value for design parameter(s) " + ", ".join(missing)
-                         + " (give them with --set NAME=VALUE)")
-    return out
 
 
 def _numbers(matrix: sympy.MatrixBase, sub: Dict) -> "list":
@@ -96,7 +77,7 @@ def evaluate_jacobian(kcm: KCM, values: Mapping[str, float],
     if unknown:
         raise ValueError(f"unknown pose parameter {unknown[0]!r} (pose parameters: "
                          + ", ".join(names) + ")")
-    d = design_values(kcm, design)
+    d = dict(resolve_design(kcm.mechanism, design))
     at = {n: float(values.get(n, 0.0)) for n in names}
     _check_finite(at)
     sub = _design_sub(kcm, d)
@@ -126,7 +107,7 @@ def evaluate_reduced(red: Reduction, values: Mapping[str, float],
     for n in sign_names:
         if n in values and float(values[n]) not in (1.0, -1.0):
             raise ValueError(f"{n} is a branch sign: give +1 or -1, not {values[n]:g}")
-    d = design_values(kcm, design)
+    d = dict(resolve_design(kcm.mechanism, design))
     at = {n: float(values.get(n, 0.0)) for n in var_names}
     at.update({n: float(values.get(n, 1.0)) for n in sign_names})
     _check_finite(at)

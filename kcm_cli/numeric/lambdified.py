@@ -10,6 +10,7 @@ from typing import Dict, Optional, Sequence
 import numpy as np
 import sympy
 
+from kcm_cli.io.design import resolve_design
 from kcm_cli.kinematics.kcm import KCM
 
 
@@ -33,14 +34,8 @@ class NumericKCM:
         return self.kcm.p
 
     def design_vector(self, design: Optional[Dict] = None) -> np.ndarray:
-        """δ as a vector: the file's values, overridden by `design` (names or symbols)."""
-        values = {p.name: p.value for p in self.kcm.mechanism.parameters}
-        for k, v in (design or {}).items():
-            values[getattr(k, "name", k)] = v
-        missing = [n for n, v in values.items() if v is None]
-        if missing:
-            raise ValueError("no value for parameter(s) " + ", ".join(missing))
-        return np.array([float(values[p.name]) for p in self.kcm.mechanism.parameters])
+        """δ as a vector: the file's values, overridden by `design` (`resolve_design`)."""
+        return resolve_design(self.kcm.mechanism, design).vector
 
     def F(self, u: Sequence[float], delta: Sequence[float]) -> np.ndarray:
         return np.asarray(self._F(np.asarray(u, float), np.asarray(delta, float)),

@@ -12,7 +12,6 @@ from typing import Dict, Optional, Tuple
 import numpy as np
 
 from kcm_cli.deadline import Deadline, OutOfTime
-from kcm_cli.io.design import design_problems
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
 from kcm_cli.numeric.assembly import AssemblyError, assemble
@@ -66,9 +65,6 @@ def configuration_scene(mech: Mechanism, design: Optional[Dict] = None,
     kcm = kcm or compile_kcm(mech)
     num = NumericKCM(kcm)
     delta = num.design_vector(design)
-    bad = design_problems(mech, delta)
-    if bad:
-        raise AssemblyError("; ".join(bad))
     names = list(kcm.pose.names)
     pose = dict(pose or {})
     complete = True
@@ -112,6 +108,29 @@ def singular_scene(kcm: KCM, u, delta, corank: int = 1, title: Optional[str] = N
     return pose_scene(kcm, u, delta, title or kcm.mechanism.name, caption=cap,
                   stress=tuple(tuple(map(float, lam[:, k])) for k in range(lam.shape[1])),
                   reactions=columns, sigma_min=s)
+
+
+class UnknownCondition(LookupError):
+    """No condition of the analysis has the id asked for."""
+
+
+def witness_scene_of(mech: Mechanism, analysis, condition_id: str, finished: bool = True,
+                     kcm: Optional[KCM] = None) -> Scene:
+    """The witness scene of the condition `condition_id` of `analysis` (`finished`: False
+    when the analysis or its witness search ran out of time, so a condition or its witness
+    may be missing for that reason: `OutOfTime` then, `UnknownCondition` otherwise)."""
+    cond = next((c for c in analysis.conditions if c.id == condition_id), None)
+    if cond is None:
+        if not finished:
+            raise OutOfTime("analysis", f"condition {condition_id} was not reached in the "
+                                        "time budget")
+        ids = [c.id for c in analysis.conditions]
+        raise UnknownCondition(f"no condition {condition_id!r}; the conditions are "
+                               + (", ".join(ids) or "none"))
+    if (cond.witness is None or not cond.witness.found) and not finished:
+        raise OutOfTime("witness", "the time budget ran out before the witness of "
+                                   f"{condition_id} was found")
+    return witness_scene(mech, cond, kcm=kcm)
 
 
 def witness_scene(mech: Mechanism, condition, kcm: Optional[KCM] = None,

@@ -25,6 +25,7 @@ import sympy
 from kcm_cli.deadline import Deadline
 from kcm_cli.singular.conditions import Analysis, Condition
 from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 
 MAX_FACTORS = 8  # factors rendered as formulas per condition; the rest listed as text
@@ -187,8 +188,8 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     kcm = kcm or compile_kcm(mech)
     red = reduce_kcm(kcm)
     graph = build_graph(mech)
-    values = _design_values(mech, design)
-    delta = np.array(list(values.values()), dtype=float)
+    values = resolve_design(mech, design)
+    delta = values.vector
     made: List[NumericKCM] = []
 
     def num() -> NumericKCM:
@@ -443,17 +444,6 @@ def _condition_html(mech, kcm, num, cond: Condition, chk, deadline: Optional[Dea
         out.append('<p class="bad">No real witness was found for this component.</p>')
     out.append("</div>")
     return "\n".join(out)
-
-
-def _design_values(mech: Mechanism, design: Optional[Dict]) -> Dict[str, float]:
-    """The file's values overridden by `design` (names or symbols), in declared order."""
-    values = {p.name: p.value for p in mech.parameters}
-    for k, v in (design or {}).items():
-        values[getattr(k, "name", k)] = v
-    missing = [n for n, v in values.items() if v is None]
-    if missing:
-        raise ValueError("no value for parameter(s) " + ", ".join(missing))
-    return {n: float(v) for n, v in values.items()}
 
 
 def _witness_picture(mech, kcm, num, cond: Condition) -> str:
