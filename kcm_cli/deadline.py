@@ -45,6 +45,7 @@ class Deadline:
                  *, at: Optional[float] = None):
         if at is None and seconds is not None:
             at = time.monotonic() + seconds
+        self.seconds = seconds  # the budget it was started with (None: from `at`, or none)
         self.at = at  # monotonic time of the deadline, None for no deadline
         self.progress = progress
 

@@ -10,7 +10,7 @@ import click
 import pytest
 
 from kcm_cli import cli
-from kcm_cli.cli.design import _parse_sweep as parse_sweep
+from kcm_cli.cli.options import parse_sweep
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.numeric.cspace import default_axes, sweep_cspace, trace_cspace
 from kcm_cli.numeric.lambdified import NumericKCM

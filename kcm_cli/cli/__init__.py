@@ -1,8 +1,13 @@
-"""The `kcm` command: a thin click layer over the core (STYLE.md §6).
+"""Stage 6, the command line: `kcm ARGS` in, output and an exit status out.
 
-Each command parses its options into a request, calls the core, hands the result object to a
-reporter chosen by `--format`, and returns an exit status (FORMAT.md): 0 success, 1 a failed
-check, 2 bad input or usage, 3 out of time budget. The core never imports click or rich.
+Each command is thin: it parses its options (`options`) into what the pipeline takes,
+calls the pipeline, hands the result object to the reporter chosen by `--format`
+(`report.emit`), and leaves with an exit status: 0 success, 1 a failed check, 2 bad input
+or usage, 3 out of time budget. Only this stage imports click; the pipeline never does.
+
+Modules: `options` (shared options, their parsing, exit statuses), `basic` (graph,
+equations, jacobian, schema, analyze), `singular` (grashof, singular), `design` (check,
+assemble), `pictures` (draw, cspace, report).
 """
 from __future__ import annotations
 
@@ -10,7 +15,9 @@ import sys
 
 import click
 
-from kcm_cli.cli import common
+from kcm_cli.cli.options import Exit, Status
+
+COMMAND_MODULES = ("basic", "design", "pictures", "singular")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -21,39 +28,39 @@ def main_group():
 
 
 def _register():
-    # Imported here so that `kcm --help` lists every command; each module adds its own.
-    from kcm_cli.cli import basic, design, singular  # noqa: F401
+    # Every module is imported so that `kcm --help` lists every command; each lists its
+    # own in COMMANDS. The pipeline is imported inside the commands (start-up stays small).
+    import importlib
 
-    for module in (basic, design, singular):
-        for cmd in getattr(module, "COMMANDS", ()):
+    for name in COMMAND_MODULES:
+        module = importlib.import_module(f"{__name__}.{name}")
+        for cmd in module.COMMANDS:
             main_group.add_command(cmd)
 
 
 def main(argv=None):
+    """The `kcm` console script: run one command, then exit with its status."""
     _register()
     try:
         code = main_group.main(args=argv, prog_name="kcm", standalone_mode=False)
     except click.exceptions.Abort:
         click.echo("kcm: interrupted", err=True)
         sys.exit(130)
-    except click.UsageError as e:
+    except click.ClickException as e:  # usage errors included
         click.echo(f"kcm: {e.format_message()}", err=True)
-        sys.exit(2)
-    except click.ClickException as e:
-        click.echo(f"kcm: {e.format_message()}", err=True)
-        sys.exit(2)
-    except common.Exit as e:
+        sys.exit(int(Status.BAD_INPUT))
+    except Exit as e:
         sys.exit(e.code)
     except (MemoryError, RecursionError) as e:
         click.echo(f"kcm: refused: the input needs more {'memory' if isinstance(e, MemoryError) else 'nesting'}"
                    " than kcm allows", err=True)
-        sys.exit(2)
+        sys.exit(int(Status.BAD_INPUT))
     except Exception as e:  # a bug of kcm's, not the user's: one line, never a traceback
         where = next((a for a in (argv or sys.argv[1:]) if a.endswith((".yaml", ".yml"))), "")
         click.echo(f"kcm: internal error{' on ' + where if where else ''}: "
                    f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''} "
                    "(please report it)", err=True)
-        sys.exit(2)
+        sys.exit(int(Status.BAD_INPUT))
     sys.exit(code or 0)
 
 

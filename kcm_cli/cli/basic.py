@@ -1,8 +1,8 @@
-"""`kcm graph`, `kcm equations`, `kcm jacobian`, `kcm schema`, `kcm analyze`.
+"""`kcm graph`, `kcm equations`, `kcm jacobian`, `kcm schema`, `kcm analyze`: the symbolic
+stages, one command each, and all of them at once.
 
-Thin: parse options, call the core, hand the result to a reporter (kcm_cli.report). sympy
-is imported inside the commands, numpy only under `--at` (start-up stays that of Python
-plus sympy).
+sympy is imported inside the commands, numpy only under `--at` (start-up stays that of
+Python plus sympy).
 """
 from __future__ import annotations
 
@@ -10,27 +10,16 @@ import sys
 
 import click
 
-from kcm_cli.cli.common import (Exit, format_option, load_or_exit, mechanism_argument, parse_assignments,
-                     timeout_option)
+from kcm_cli.cli.options import (Exit, Status, design_refused, format_option, load_or_exit,
+                                 mechanism_argument, parse_assignments, set_option,
+                                 simplify_option, timeout_option)
+
 
 def _at_option(f):
     return click.option(
         "--at", "at", multiple=True, metavar="NAME=VALUE,...",
         help="Evaluate numerically at these pose values (others 0; branch signs eps_J +1) "
              "and print rank, corank and singular values.")(f)
-
-
-def _set_option(f):
-    return click.option("--set", "overrides", multiple=True, metavar="NAME=VALUE,...",
-                        help="Override design parameter values of the file (with --at).")(f)
-
-
-def _simplify_option(default_help: str):
-    def deco(f):
-        return click.option("--simplify/--no-simplify", default=None,
-                            help="Fold trigonometric sums for display (sympy.trigsimp; "
-                                 f"slower). Default: {default_help}.")(f)
-    return deco
 
 
 def _emit(kind: str, fmt: str, *args, **kwargs) -> None:
@@ -61,7 +50,7 @@ def graph_cmd(file, fmt):
 @click.command("equations")
 @mechanism_argument
 @format_option
-@_simplify_option("no")
+@simplify_option("no")
 def equations_cmd(file, fmt, simplify):
     """The KCM: its c constraint equations F = 0.
 
@@ -82,9 +71,9 @@ def equations_cmd(file, fmt, simplify):
               help="Eliminate unit pivots and P-joint angle branches (Eqs. 12, 17); the "
                    "corank on the C-space is preserved.")
 @_at_option
-@_set_option
+@set_option("Override design parameter values of the file (with --at).")
 @format_option
-@_simplify_option("no")
+@simplify_option("no")
 def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
     """The Jacobian JF: full, --reduced, or --at a point.
 
@@ -101,14 +90,16 @@ def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
     target = reduce_kcm(kcm) if reduced else kcm
     evaluation = None
     if values is not None:
+        from kcm_cli.io.design import DesignError
         from kcm_cli.numeric.evaluate import evaluate_jacobian, evaluate_reduced
 
         try:
             evaluation = (evaluate_reduced if reduced else evaluate_jacobian)(
                 target, values, design)
+        except DesignError as err:
+            design_refused(err, "--set", bool(design))
         except ValueError as err:
-            raise click.BadParameter(str(err), param_hint="--set" if "design" in str(err)
-                                     else "--at")
+            raise click.BadParameter(str(err), param_hint="--at")
     _emit("reduced" if reduced else "jacobian", fmt, target, evaluation,
           simplify=bool(simplify))
 
@@ -137,91 +128,89 @@ def schema_cmd(fmt):
 @mechanism_argument
 @format_option
 @timeout_option
-@_simplify_option("yes for text and latex, no for json")
-def analyze_cmd(file, fmt, timeout, simplify):
+@simplify_option("yes for text and latex, no for json")
+def analyze_cmd(file, fmt, deadline, simplify):
     """Graph, KCM, reduced Jacobian and singular set.
 
     The report to read first: the mechanism, its graph counts, the KCM, the reduced
     Jacobian, and the singular set with its Grashof-type conditions."""
     from kcm_cli import report
-    from kcm_cli.kinematics.graph import build_graph
-    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
-    from kcm_cli.deadline import Deadline
-    from kcm_cli.singular.analyse import analyse
 
-    deadline = Deadline(timeout)
     if simplify is None:
         simplify = fmt != "json"
     mech = load_or_exit(file)
     stages = {"mechanism": mech}
-    notes = []
-
-    def overview(**kw):
-        return report.Overview(notes=tuple(notes), **{**stages, **kw})
-
     # Text and LaTeX print each stage as it finishes, so a timeout still shows them; JSON
     # is one object at the end, with what finished.
-    streamed = fmt != "json"
-
+    show = _Stream(fmt) if fmt != "json" else None
     try:
-        if streamed:
-            report.emit("mechanism", fmt, mech)
-        stages["graph"] = build_graph(mech)
-        if streamed:
-            _gap(fmt)
-            report.emit("graph", fmt, mech, stages["graph"])
-        stages["kcm"] = compile_kcm(mech)
-        if streamed:
-            _gap(fmt)
-            report.emit("equations", fmt, stages["kcm"], simplify=simplify)
-        stages["reduction"] = reduce_kcm(stages["kcm"])
-        if streamed:
-            _gap(fmt)
-            report.emit("reduced", fmt, stages["reduction"], simplify=simplify)
-        stages["analysis"] = analyse(mech, kcm=stages["kcm"], deadline=deadline)
-        if streamed:
-            _gap(fmt)
-            report.emit("conditions", fmt, stages["analysis"],
-                        pose_names=stages["kcm"].pose.names)
+        _stages(mech, stages, deadline, simplify, show)
     except TimeoutError as err:
         partial = getattr(err, "analysis", None)
         if partial is not None:
             stages["analysis"] = partial
-            if streamed:
-                _gap(fmt)
-                report.emit("conditions", fmt, partial, pose_names=stages["kcm"].pose.names)
-        why = f"time budget of {timeout:g} s ran out: {err}"
-        if streamed:
-            _gap(fmt)
-            _note(fmt, "Stopped: " + why)
+            if show:
+                show("conditions", partial, pose_names=stages["kcm"].pose.names)
+        why = f"time budget of {deadline.seconds:g} s ran out: {err}"
+        if show:
+            show.note("Stopped: " + why)
         else:
-            report.emit("overview", fmt, overview(complete=False, timed_out=why))
-        raise Exit(3)
+            report.emit("overview", fmt, report.Overview(complete=False, timed_out=why,
+                                                         **stages))
+        raise Exit(Status.OUT_OF_TIME)
     analysis = stages.get("analysis")
     complete = analysis is None or analysis.complete
-    if streamed:
-        for n in notes:
-            _gap(fmt)
-            _note(fmt, n)
-    else:
-        report.emit("overview", fmt, overview(complete=complete), simplify=simplify)
+    if not show:
+        report.emit("overview", fmt, report.Overview(complete=complete, **stages),
+                    simplify=simplify)
     if not complete:
-        raise Exit(3)
+        raise Exit(Status.OUT_OF_TIME)
 
 
-def _gap(fmt: str) -> None:
-    sys.stdout.write("\n")
-    sys.stdout.flush()
+def _stages(mech, stages, deadline, simplify: bool, show) -> None:
+    """Run the stages in pipeline order into `stages`, showing each as it finishes."""
+    from kcm_cli.kinematics.graph import build_graph
+    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.singular.analyse import analyse
+
+    show = show or (lambda *args, **kwargs: None)
+    show("mechanism", mech)
+    stages["graph"] = build_graph(mech)
+    show("graph", mech, stages["graph"])
+    stages["kcm"] = compile_kcm(mech)
+    show("equations", stages["kcm"], simplify=simplify)
+    stages["reduction"] = reduce_kcm(stages["kcm"])
+    show("reduced", stages["reduction"], simplify=simplify)
+    stages["analysis"] = analyse(mech, kcm=stages["kcm"], deadline=deadline)
+    show("conditions", stages["analysis"], pose_names=stages["kcm"].pose.names)
 
 
-def _note(fmt: str, text: str) -> None:
-    if fmt == "latex":
-        sys.stdout.write("% " + text + "\n")
-    else:
-        from kcm_cli.report import write
-        from kcm_cli.report.text import T
+class _Stream:
+    """Text or LaTeX sections written as they finish, a blank line between two."""
 
-        write("text", T(text, "bold"))
+    def __init__(self, fmt: str):
+        self.fmt = fmt
+        self.started = False
+
+    def _gap(self) -> None:
+        if self.started:
+            sys.stdout.write("\n")
+            sys.stdout.flush()
+        self.started = True
+
+    def __call__(self, kind: str, *args, **kwargs) -> None:
+        self._gap()
+        _emit(kind, self.fmt, *args, **kwargs)
+
+    def note(self, text: str) -> None:
+        self._gap()
+        if self.fmt == "latex":
+            sys.stdout.write("% " + text + "\n")
+        else:
+            from kcm_cli.report import write
+            from kcm_cli.report.text import T
+
+            write("text", T(text, "bold"))
 
 
 COMMANDS = (graph_cmd, equations_cmd, jacobian_cmd, schema_cmd, analyze_cmd)

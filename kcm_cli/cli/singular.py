@@ -1,25 +1,23 @@
 """`kcm singular` and `kcm grashof`: the singular set Σ and the Grashof-type conditions.
 
-Both run the same analysis (kcm_cli.singular.analyse); `singular` leads with the pose side
-(supports, pose conditions, codimension), `grashof` with the design side (factors). Exit 3
-with what finished when `--timeout` runs out.
+Both run the same analysis (`singular.analyse`, witnesses by `numeric.witness`); `singular`
+leads with the pose side (supports, pose conditions, codimension), `grashof` with the
+design side (factors). Exit 3 with what finished when `--timeout` runs out.
 """
 from __future__ import annotations
 
 import click
 
-from kcm_cli.cli.common import (Exit, format_option, load_or_exit, mechanism_argument, status,
-                                timeout_option)
+from kcm_cli.cli.options import (Exit, Status, format_option, load_or_exit, mechanism_argument,
+                                 status, timeout_option)
 
 
-def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: str,
+def _run(file: str, fmt: str, deadline, witness: bool, seed: int, view: str,
          crosscheck: bool = False):
     from kcm_cli import report
-    from kcm_cli.deadline import Deadline
     from kcm_cli.kinematics.kcm import compile_kcm
     from kcm_cli.singular.analyse import PartialAnalysis, analyse
 
-    deadline = Deadline(timeout)
     mech = load_or_exit(file)
     kcm = compile_kcm(mech)
     try:
@@ -32,9 +30,10 @@ def _run(file: str, fmt: str, timeout: float, witness: bool, seed: int, view: st
                 analysis = attach_witnesses(analysis, mech, kcm, budget, seed=seed)
     except PartialAnalysis as part:
         report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names, view=view)
-        click.echo(f"kcm: {part} (budget {timeout:g} s); what finished is printed above. "
-                   "Try a larger --timeout, or numeric values for some parameters.", err=True)
-        raise Exit(3)
+        click.echo(f"kcm: {part} (budget {deadline.seconds:g} s); what finished is printed "
+                   "above. Try a larger --timeout, or numeric values for some parameters.",
+                   err=True)
+        raise Exit(Status.OUT_OF_TIME)
     report.emit("conditions", fmt, analysis, pose_names=kcm.pose.names, view=view)
     if witness and any(c.witness is not None and not c.witness.found for c in analysis.conditions):
         click.echo("kcm: some conditions have no numerical witness (flagged above)", err=True)
@@ -54,16 +53,16 @@ def _options(f):
 
 @click.command("grashof")
 @_options
-def grashof(file, fmt, timeout, witness, seed, crosscheck):
+def grashof(file, fmt, deadline, witness, seed, crosscheck):
     """Grashof-type conditions: the designs whose C-space is singular (Eqs. 14, 19, 20)."""
-    _run(file, fmt, timeout, witness, seed, "grashof", crosscheck)
+    _run(file, fmt, deadline, witness, seed, "grashof", crosscheck)
 
 
 @click.command("singular")
 @_options
-def singular(file, fmt, timeout, witness, seed, crosscheck):
+def singular(file, fmt, deadline, witness, seed, crosscheck):
     """The singular set of the KCM on the C-space, by corank, with pose conditions (Eqs. 13, 18, 20)."""
-    _run(file, fmt, timeout, witness, seed, "singular", crosscheck)
+    _run(file, fmt, deadline, witness, seed, "singular", crosscheck)
 
 
 COMMANDS = (grashof, singular)
