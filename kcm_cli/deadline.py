@@ -35,10 +35,31 @@ class OutOfTime(TimeoutError):
 
 
 class Deadline:
-    """A wall-clock deadline (`time.monotonic`) and a progress callback.
+    """A wall-clock budget (`time.monotonic`) and a progress callback, for every stage.
 
-    `Deadline()` never expires. `share(f)` is a deadline that ends after the fraction `f`
-    of the time left (for a stage that must leave time to the stages after it).
+    Parameters
+    ----------
+    seconds : float, optional
+        The budget from now; None (and no `at`) for a deadline that never expires.
+    progress : callable, optional
+        Called with the name of each step as it starts (`check`).
+    at : float, optional
+        The `time.monotonic()` of the deadline, instead of `seconds`.
+
+    Notes
+    -----
+    `share(f)` is a deadline that ends after the fraction `f` of the time left (for a stage
+    that must leave time to the stages after it); `with_progress` the same deadline with
+    another callback.
+
+    Examples
+    --------
+    >>> steps = []
+    >>> d = Deadline(60, progress=steps.append)
+    >>> d.check("loop J0-J1"); steps
+    ['loop J0-J1']
+    >>> d.share(0.5).left() <= 30
+    True
     """
 
     def __init__(self, seconds: Optional[float] = None, progress: Optional[Progress] = None,

@@ -56,15 +56,9 @@ def load_mechanism(path: Union[str, os.PathLike]) -> Mechanism:
 
     Examples
     --------
-    >>> import os, tempfile
-    >>> path = os.path.join(tempfile.mkdtemp(), "pin.yaml")
-    >>> with open(path, "w") as f:
-    ...     _ = f.write("links: [ground, bar]\\nbase: ground\\njoints:\\n"
-    ...                 "  - {type: R, links: [bar, grund], points: [[0, 0], [0, 0]]}\\n")
-    >>> load_mechanism(path)
-    Traceback (most recent call last):
-    ...
-    kcm_cli.io.model.MechanismError: ...pin.yaml:4:29: joints[0].links: unknown link 'grund'
+    >>> mech = load_mechanism("mechanisms/rrrp.yaml")
+    >>> mech.name, [p.name for p in mech.parameters], mech.base
+    ('RRRP linkage', ['d0', 'l1', 'l2', 'd3'], 'ground')
     """
     filename = os.fspath(path)
     try:

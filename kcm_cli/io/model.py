@@ -129,7 +129,18 @@ def pose_names(link: str) -> Tuple[str, str, str]:
 
 
 class MechanismError(Exception):
-    """Bad input: carries every problem found, each `FILE:LINE:COL: path: message`."""
+    """Bad input: `problems` lists every problem found, each ``FILE:LINE:COL: path:
+    message``, in file order (the message is all of them, one per line).
+
+    >>> from kcm_cli.io.loader import load_mechanism_text
+    >>> try:
+    ...     load_mechanism_text("links: [ground, bar]\\nbase: ground\\njoints:\\n"
+    ...         "  - {type: R, links: [bar, grund], points: [[0, 0]]}\\n", "pin.yaml")
+    ... except MechanismError as err:
+    ...     print("\\n".join(err.problems))
+    pin.yaml:4:28: joints[0].links: unknown link 'grund'
+    pin.yaml:4:44: joints[0].points: expected 2 items, got 1
+    """
 
     def __init__(self, problems):
         self.problems = list(problems)

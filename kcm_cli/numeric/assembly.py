@@ -378,10 +378,10 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
     `deadline` no new start is tried: the result has `complete=False` (or `OutOfTime` is
     raised when nothing at all was found).
 
-    >>> from kcm_cli.loader import load_mechanism                      # doctest: +SKIP
-    >>> from kcm_cli.kcm import compile_kcm                            # doctest: +SKIP
-    >>> num = NumericKCM(compile_kcm(load_mechanism("mechanisms/fourbar.yaml")))  # +SKIP
-    >>> len(assemble(num, inputs={"theta_link1": 0.3}).modes)          # doctest: +SKIP
+    >>> from kcm_cli.io.loader import load_mechanism
+    >>> from kcm_cli.kinematics.kcm import compile_kcm
+    >>> num = NumericKCM(compile_kcm(load_mechanism("mechanisms/fourbar.yaml")))
+    >>> len(assemble(num, inputs={"theta_crank": 0.3}).modes)
     2
     """
     delta = num.design_vector(design)
