@@ -1,4 +1,4 @@
-"""The safe expression parser for coordinates of the mechanism file (FORMAT.md).
+"""The safe expression parser for coordinates of the mechanism file (docs/format.md).
 
 A coordinate is a YAML number or a string such as ``"b2*cos(beta)"``. Strings are parsed
 with Python's ``ast`` into a tree that is *checked* against a tiny grammar and then *built*

@@ -1,7 +1,7 @@
 """The mechanism as data: frozen dataclasses built by the loader, read by everything else.
 
 Nothing here parses files or computes kinematics; the loader (`loader.py`) is the only code
-that builds these objects, and the compiler (`kcm.py`) the first code that reads them.
+that builds these objects, and the compiler (`kinematics/kcm.py`) the first code that reads them.
 """
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ class Joint:
 
 @dataclass(frozen=True)
 class Mechanism:
-    """A validated mechanism: what a YAML file of FORMAT.md says, nothing derived."""
+    """A validated mechanism: what a YAML file of docs/format.md says, nothing derived."""
 
     name: str
     description: str
@@ -124,7 +124,7 @@ class Mechanism:
 
 
 def pose_names(link: str) -> Tuple[str, str, str]:
-    """The pose parameters (θ, x, y) of a mobile link, named after it (FORMAT.md)."""
+    """The pose parameters (θ, x, y) of a mobile link, named after it (docs/format.md)."""
     return (f"theta_{link}", f"x_{link}", f"y_{link}")
 
 

@@ -1,4 +1,10 @@
-"""How expressions are written for people and programs, shared by the core and the reporters."""
+"""How expressions are written back in the file's own grammar (the inverse of
+`expressions`), for people and programs.
+
+It lives in the first stage because two later ones need it: `numeric` labels the factor a
+result refers to (`CheckResult.nearest.factor`, a witness's factor) and `report` prints
+factors; neither may import the other.
+"""
 from __future__ import annotations
 
 from typing import Sequence
