@@ -246,13 +246,12 @@ def guarded(fn, *args, **kwargs):
     """Run a pipeline call that computes or writes: bad requests and unwritable paths →
     status 2, out of time before anything could be shown → status 3."""
     from kcm_cli.deadline import OutOfTime
-    from kcm_cli.numeric.assembly import AssemblyError
 
     try:
         return fn(*args, **kwargs)
     except OutOfTime as err:
         fail(str(err), Status.OUT_OF_TIME)
-    except (AssemblyError, ValueError, KeyError) as err:
+    except (ValueError, KeyError) as err:  # AssemblyError and DesignError are ValueErrors
         fail(str(err).strip("'\""))
     except OSError as err:
         fail(f"cannot write {getattr(err, 'filename', '') or 'the output'}: "
