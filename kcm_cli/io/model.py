@@ -1,7 +1,7 @@
 """The mechanism as data: frozen dataclasses built by the loader, read by everything else.
 
 Nothing here parses files or computes kinematics; the loader (`loader.py`) is the only code
-that builds these objects, and the compiler (`kcm.py`) the first code that reads them.
+that builds these objects, and the compiler (`kinematics/kcm.py`) the first code that reads them.
 """
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ class Joint:
 
 @dataclass(frozen=True)
 class Mechanism:
-    """A validated mechanism: what a YAML file of FORMAT.md says, nothing derived."""
+    """A validated mechanism: what a YAML file of docs/format.md says, nothing derived."""
 
     name: str
     description: str
@@ -124,12 +124,23 @@ class Mechanism:
 
 
 def pose_names(link: str) -> Tuple[str, str, str]:
-    """The pose parameters (θ, x, y) of a mobile link, named after it (FORMAT.md)."""
+    """The pose parameters (θ, x, y) of a mobile link, named after it (docs/format.md)."""
     return (f"theta_{link}", f"x_{link}", f"y_{link}")
 
 
 class MechanismError(Exception):
-    """Bad input: carries every problem found, each `FILE:LINE:COL: path: message`."""
+    """Bad input: `problems` lists every problem found, each ``FILE:LINE:COL: path:
+    message``, in file order (the message is all of them, one per line).
+
+    >>> from kcm_cli.io.loader import load_mechanism_text
+    >>> try:
+    ...     load_mechanism_text("links: [ground, bar]\\nbase: ground\\njoints:\\n"
+    ...         "  - {type: R, links: [bar, grund], points: [[0, 0]]}\\n", "pin.yaml")
+    ... except MechanismError as err:
+    ...     print("\\n".join(err.problems))
+    pin.yaml:4:28: joints[0].links: unknown link 'grund'
+    pin.yaml:4:44: joints[0].points: expected 2 items, got 1
+    """
 
     def __init__(self, problems):
         self.problems = list(problems)

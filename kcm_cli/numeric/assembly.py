@@ -24,7 +24,6 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from kcm_cli.deadline import Deadline, OutOfTime
-from kcm_cli.io.design import design_problems
 from kcm_cli.numeric.lambdified import NumericKCM
 
 TWO_PI = 2.0 * math.pi
@@ -379,19 +378,16 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
     `deadline` no new start is tried: the result has `complete=False` (or `OutOfTime` is
     raised when nothing at all was found).
 
-    >>> from kcm_cli.loader import load_mechanism                      # doctest: +SKIP
-    >>> from kcm_cli.kcm import compile_kcm                            # doctest: +SKIP
-    >>> num = NumericKCM(compile_kcm(load_mechanism("mechanisms/fourbar.yaml")))  # +SKIP
-    >>> len(assemble(num, inputs={"theta_link1": 0.3}).modes)          # doctest: +SKIP
+    >>> from kcm_cli.io.loader import load_mechanism
+    >>> from kcm_cli.kinematics.kcm import compile_kcm
+    >>> num = NumericKCM(compile_kcm(load_mechanism("mechanisms/fourbar.yaml")))
+    >>> len(assemble(num, inputs={"theta_crank": 0.3}).modes)
     2
     """
     delta = num.design_vector(design)
     why = nothing_to_compute(num, "assemble")
     if why:
         raise AssemblyError(why)
-    bad = design_problems(num.kcm.mechanism, delta)
-    if bad:
-        raise AssemblyError("; ".join(bad))
     work = Work(deadline)
     names = [s.name for s in num.pose]
     notes: List[str] = []
