@@ -27,7 +27,8 @@ try:
 except ImportError:  # before the public API
     from kcm_cli.io.loader import load_mechanism
     from kcm_cli.kinematics.graph import build_graph
-    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
 
 __all__ = ["load_mechanism", "compile_kcm", "reduce_kcm", "build_graph", "is_angle",
            "angle_owner", "loop_mechanism", "branch_rule"]

@@ -16,7 +16,8 @@ import sympy
 
 from kcm_cli import cli
 from kcm_cli.singular.conditions import Analysis, Condition, System, Witness
-from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.loader import load_mechanism
 
 ROOT = Path(__file__).resolve().parents[1]

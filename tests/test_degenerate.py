@@ -24,7 +24,8 @@ import sympy
 import linesearch
 import strategies as S
 from clirun import CORPUS, LOCATED, problems, run_inprocess, run_subprocess
-from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.singular.analyse import analyse

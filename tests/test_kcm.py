@@ -15,7 +15,8 @@ import pytest
 import sympy
 from hypothesis import given, settings, strategies as st
 
-from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 

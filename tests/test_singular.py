@@ -195,7 +195,7 @@ def test_groebner_elimination_of_the_reduced_system_agrees(name):
     """A second derivation by a different road: lex Gröbner elimination of the reduced
     singular system gives exactly the factors statics found (kept and dropped)."""
     from kcm_cli.singular.crosscheck import agrees, eliminate
-    from kcm_cli.kinematics.kcm import reduce_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
 
     mech = load(name)
     e = eliminate(reduce_kcm(compile_kcm(mech)), timeout=60)

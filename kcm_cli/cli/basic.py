@@ -94,7 +94,8 @@ def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
     design = parse_assignments(overrides, "--set") if overrides else None
     if design and values is None:
         raise click.UsageError("--set only applies together with --at")
-    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
 
     mech = load_or_exit(file)
     kcm = compile_kcm(mech)
@@ -145,7 +146,8 @@ def analyze_cmd(file, fmt, timeout, simplify):
     Jacobian, and the singular set with its Grashof-type conditions."""
     from kcm_cli import report
     from kcm_cli.kinematics.graph import build_graph
-    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
     from kcm_cli.deadline import Deadline
     from kcm_cli.singular.analyse import analyse
 

@@ -11,7 +11,8 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import sympy
 
-from kcm_cli.kinematics.kcm import KCM, Reduction
+from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.kinematics.reduction import Reduction
 
 RTOL = 1e-9  # the rank rule of numeric.NumericKCM.rank: σ > RTOL · max(σ_max, 1)
 

@@ -13,7 +13,9 @@ import numpy as np
 import sympy
 
 from kcm_cli.io.model import JointType, Mechanism
-from kcm_cli.kinematics.kcm import KCM, Frames
+from kcm_cli.kinematics.joints import kind_of
+from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.kinematics.pose import Frames
 
 
 @dataclass(frozen=True)
@@ -63,14 +65,14 @@ class Geometry:
 def slider_roles(mech: Mechanism, jp: JointPlace) -> Tuple[str, str, np.ndarray, np.ndarray, np.ndarray]:
     """(block link, guide link, block point, guide point, unit slide direction) of a P joint.
 
-    The guide is the base when the base takes part, else the L− link (the paper's choice of
-    frames puts the line in M−, Fig. 1); the block sits at its own point, on the line.
+    Which link is the block and which the guide is the joint kind's choice
+    (`joints.Prismatic.slide_roles`); the block sits at its own point, on the line.
     """
-    if jp.plus == mech.base:
-        block, guide = jp.minus, jp.plus
-        pb, pg, w = jp.p_minus, jp.p_plus, jp.d_plus
-    else:
-        block, guide = jp.plus, jp.minus
+    joint = mech.joint(jp.name)
+    block, guide = kind_of(joint).slide_roles(joint, mech.base)
+    if block == jp.plus:
         pb, pg, w = jp.p_plus, jp.p_minus, jp.d_minus
+    else:
+        pb, pg, w = jp.p_minus, jp.p_plus, jp.d_plus
     w = w / max(np.linalg.norm(w), 1e-300)
     return block, guide, pb, pg, w

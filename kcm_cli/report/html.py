@@ -24,7 +24,8 @@ import sympy
 
 from kcm_cli.deadline import Deadline
 from kcm_cli.singular.conditions import Analysis, Condition
-from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.model import Mechanism
 
 MAX_FACTORS = 8  # factors rendered as formulas per condition; the rest listed as text

@@ -1,4 +1,4 @@
-"""JSON reporters: the FORMAT.md shapes, as dicts ready for `json.dumps`.
+"""JSON reporters: the shapes of docs/json.md, as dicts ready for `json.dumps`.
 
 Expressions are `sympy.sstr` strings, which `sympy.sympify(s, locals=names)` reads back with
 the file's parameter and pose names (and the reduction's sign names `eps_J`). Every list
@@ -33,13 +33,8 @@ def _matrix(m, simplify=False) -> List[List[str]]:
 
 
 def _row_labels(kcm, rows: Iterable[int]) -> List[Dict]:
-    mech = kcm.mechanism
-    out = []
-    for i in rows:
-        joint, k = kcm.rows[i]
-        out.append({"row": i + 1, "joint": joint,
-                    "equation": _names.row_kind(mech.joint(joint).type.value, k)})
-    return out
+    return [{"row": i + 1, "joint": kcm.rows[i][0], "equation": kcm.row_label(i)}
+            for i in rows]
 
 
 # ------------------------------------------------------------------------- the mechanism
@@ -88,7 +83,7 @@ def graph(mech, g) -> Dict:
 
 
 def equations(kcm, simplify: bool = False) -> Dict:
-    """`kcm equations`: the KCM, c strings in file order (FORMAT.md)."""
+    """`kcm equations`: the KCM, c strings in file order (docs/json.md)."""
     return {
         "mechanism": kcm.mechanism.name,
         "pose": list(kcm.pose.names),
@@ -196,7 +191,7 @@ def witness(w, parameters: Sequence[str] = (), pose_names: Optional[Sequence[str
 
 
 def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
-    """One condition in the FORMAT.md `grashof` shape."""
+    """One condition in the `grashof` shape of docs/json.md."""
     out = {
         "id": c.id,
         "corank": c.corank,
@@ -226,7 +221,7 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
 
 def conditions(analysis, pose_names: Optional[Sequence[str]] = None,
                view: str = "grashof") -> Dict:
-    """`kcm grashof`: the FORMAT.md object."""
+    """`kcm grashof`: the object of docs/json.md."""
     params = list(analysis.parameters)
     return {
         "mechanism": analysis.mechanism,
@@ -266,7 +261,7 @@ def overview(ov, simplify: bool = False) -> Dict:
 
 
 def check(r, min_margin: Optional[float] = None) -> Dict:
-    """`kcm check`: the FORMAT.md object (plus per-condition details)."""
+    """`kcm check`: the object of docs/json.md (plus per-condition details)."""
     def near(n: Optional[Nearest]):
         if n is None:
             return None

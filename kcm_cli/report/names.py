@@ -1,4 +1,4 @@
-"""Names shared by the reporters: row labels, natural ordering, LaTeX names of symbols.
+"""Names shared by the reporters: natural ordering, LaTeX names of symbols.
 
 Pure functions of names (strings and sympy symbols); no rich, no click.
 """
@@ -11,14 +11,6 @@ from typing import Dict, Iterable, List, Sequence
 import sympy
 
 from kcm_cli.io.printing import ordered_sstr  # noqa: F401  (re-exported for the reporters)
-
-ROW_KINDS = {"R": ("x", "y"), "P": ("dir", "line")}
-
-
-def row_kind(joint_type: str, k: int) -> str:
-    """What row k of a joint's pair says: R x/y components (Eq. 10); P parallel directions
-    ("dir") and the point on the line ("line") (Eq. 4)."""
-    return ROW_KINDS[joint_type][k]
 
 
 def natural_key(name: str):

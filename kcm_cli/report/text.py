@@ -50,8 +50,7 @@ def _kv(rows) -> Table:
 
 
 def _row_label(kcm, i: int) -> str:
-    joint, k = kcm.rows[i]
-    return f"{joint} {_names.row_kind(kcm.mechanism.joint(joint).type.value, k)}"
+    return f"{kcm.rows[i][0]} {kcm.row_label(i)}"
 
 
 # ------------------------------------------------------------------------- the mechanism

@@ -17,7 +17,8 @@ import sympy
 
 from kcm_cli.deadline import Deadline, OutOfTime, as_deadline
 from kcm_cli.singular.conditions import Analysis, Condition, System
-from kcm_cli.kinematics.kcm import KCM, compile_kcm, cross, trig_normal
+from kcm_cli.kinematics.kcm import KCM, compile_kcm
+from kcm_cli.kinematics.pose import cross, trig_normal
 from kcm_cli.io.model import Mechanism
 from kcm_cli.singular.statics import (LoopStatics, chain_system, loop_statics, raw_system)
 from kcm_cli.singular.supports import Support, supports, walk_loop
@@ -335,7 +336,7 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Tuple[Support,
 def _crosscheck(kcm: KCM, conditions: Sequence[Condition], budget: Deadline) -> str:
     """Compare the corank-1 factors with a Gröbner elimination of the reduced system."""
     from kcm_cli.singular.crosscheck import agrees, eliminate
-    from kcm_cli.kinematics.kcm import reduce_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
 
     first = [c for c in conditions if c.corank == 1]
     if any(not c.factors for c in first):

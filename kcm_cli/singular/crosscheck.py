@@ -18,7 +18,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import sympy
 
-from kcm_cli.kinematics.kcm import Reduction
+from kcm_cli.kinematics.reduction import Reduction
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import sympy
 
-from kcm_cli.kinematics.kcm import Frames, Pose, cross, trig_normal
+from kcm_cli.kinematics.pose import Frames, Pose, cross, trig_normal
 from kcm_cli.io.model import Joint, JointType, Mechanism
 from kcm_cli.singular.supports import Chain
 
