@@ -17,7 +17,7 @@ from kcm_cli.deadline import Deadline
 from kcm_cli.numeric.check import check_design
 from kcm_cli.numeric.cspace import trace_cspace
 from kcm_cli.report.jsonout import check as result_json
-from kcm_cli.singular.conditions import Analysis, Condition, System, Witness
+from kcm_cli.singular.conditions import Analysis, Compact, Condition, System, Witness
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
@@ -52,7 +52,8 @@ def sign_family(mech, names):
 
 
 def loop_analysis(mech, names, cid="loop"):
-    cond = Condition(cid, 1, (), (), sign_family(mech, names), (), "", None, None, (), 1, "")
+    cond = Condition(id=cid, corank=1, factors=sign_family(mech, names),
+                     compact_form=Compact(()), codimension=1)
     return Analysis(mech.name, tuple(p.name for p in mech.parameters), (cond,))
 
 
@@ -157,7 +158,8 @@ def test_positive_assumption_is_respected(fourbar):
     """g = l1 − l2 − 3 from (0.5, 0.5): the plain projection (2, −1) has l2 < 0; with
     l2 ≥ 0 (declared positive) the nearest point is (3, 0), at distance √6.5."""
     l1, l2, l3, l4 = fourbar.design_symbols
-    cond = Condition("c", 1, (), (), (l1 - l2 - 3,), (), "", None, None, (), 1, "")
+    cond = Condition(id="c", corank=1, factors=(l1 - l2 - 3,), compact_form=Compact(()),
+                     codimension=1)
     an = Analysis(fourbar.name, (), (cond,))
     r = check_design(fourbar, an, {"l1": 0.5, "l2": 0.5})
     near = r.nearest.design
@@ -172,8 +174,8 @@ def test_all_of_distance(fourbar):
     l1, l2, l3, l4 = fourbar.design_symbols
     # Both at once: l1 = l2 and l3 = l4 (a parallelogram); from (1, 2, 3, 5): distance
     # sqrt((1/2)² · 2 + 1² · 2) = sqrt(2.5).
-    cond = Condition("both", 2, (), (), (), (), "", (l1 - l2, (l3 - l4) * (l3 + l4 + 10)),
-                     None, (), 2, "")
+    cond = Condition(id="both", corank=2, all_of=(l1 - l2, (l3 - l4) * (l3 + l4 + 10)),
+                     compact_form=Compact(()), codimension=2)
     r = check_design(fourbar, Analysis("4R", (), (cond,)),
                      {"l1": 1, "l2": 2, "l3": 3, "l4": 5})
     assert r.margin == pytest.approx(np.sqrt(2.5), rel=1e-7)
@@ -187,7 +189,8 @@ def test_system_distance_and_membership(fourbar):
     # around (l1, l2) = (2, 3), for any l3, l4.
     sysm = System((l1 - sympy.cos(t) - 2, l2 - sympy.sin(t) - 3), (t,), "test")
     w = Witness({"l1": 3.0, "l2": 3.0, "l3": 1.0, "l4": 1.0}, {"t": 0.0}, 0.0, 0.0, 1)
-    cond = Condition("sys", 1, (), (), (), (), "", None, sysm, (), 1, "", witness=w)
+    cond = Condition(id="sys", corank=1, system=sysm, compact_form=Compact(()),
+                     codimension=1, witness=w)
     an = Analysis("4R", (), (cond,))
     r = check_design(fourbar, an, {"l1": 2.0, "l2": 3.0})
     assert r.margin == pytest.approx(1.0, abs=1e-6)

@@ -15,7 +15,8 @@ import pytest
 import sympy
 
 from kcm_cli import cli
-from kcm_cli.singular.conditions import Analysis, Condition, System, Witness
+from kcm_cli.singular.conditions import (Analysis, AngleRelation, Compact, Condition,
+                                         SignedSum, System, Vanishes, Witness)
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.loader import load_mechanism
@@ -319,15 +320,21 @@ def synthetic_analysis():
     w = Witness({"l1": 2.0, "d0": 1.0, "l2": 1.5, "d3": 4.5},
                 {"y_link1": 1.0, "theta_link1": 1.5707963267948966, "x_link1": 0.0},
                 residual=1e-16, sigma_min=2e-17, corank=1, factor="d0 + l1 + l2 - d3")
-    c1 = Condition("loop-J0-J1-J2-J3", 1, ("J0", "J1", "J2", "J3"), (("J0", "J1", "J2", "J3"),),
-                   (d0 + l1 + l2 - d3, d0 - l1 + l2 - d3), ((d0 + l1 + l2 + d3, "positive"),),
-                   "d0 ± l1 ± l2 ± d3 = 0", None, None, ("theta_link1 = theta_link2 + n1*pi",),
-                   2, "the R joints are collinear", witness=w)
-    c2 = Condition("corank2", 2, ("J0",), (), (), (), "l1 = l2 = 0", (l1, l2 - l1), None, (),
-                   3, "both at once", notes=("a note",))
-    c3 = Condition("implicit", 1, ("J1",), (), (), (), "", None,
-                   System((u**2 + l1 - 1, u - d0), (u,), "elimination too slow"), (), 1, "")
-    return Analysis("RRRP linkage", ("d0", "l1", "l2", "d3"), (c1, c2, c3), ("top note",))
+    c1 = Condition(id="loop-J0-J1-J2-J3", corank=1, support=("J0", "J1", "J2", "J3"),
+                   loops=(("J0", "J1", "J2", "J3"),),
+                   factors=(d0 + l1 + l2 - d3, d0 - l1 + l2 - d3),
+                   dropped=((d0 + l1 + l2 + d3, "positive"),),
+                   compact_form=Compact((SignedSum((d0, l1, l2, d3)),)),
+                   pose_relations=(AngleRelation("link1", "link2", sympy.Integer(0), 1),),
+                   codimension=2, reading="the R joints are collinear", witness=w)
+    c2 = Condition(id="corank2", corank=2, support=("J0",),
+                   compact_form=Compact((Vanishes(l1), Vanishes(l2))), all_of=(l1, l2 - l1),
+                   codimension=3, reading="both at once", notes=("a note",))
+    c3 = Condition(id="implicit", corank=1, support=("J1",), compact_form=Compact(()),
+                   system=System((u**2 + l1 - 1, u - d0), (u,), "elimination too slow"),
+                   codimension=1)
+    return Analysis("RRRP linkage", ("d0", "l1", "l2", "d3"), (c1, c2, c3), ("top note",),
+                    links=("link1", "link2", "link3"))
 
 
 def test_conditions_json_shape():
@@ -343,6 +350,9 @@ def test_conditions_json_shape():
     assert list(c1["witness"]["design"]) == ["d0", "l1", "l2", "d3"]  # parameter order
     assert list(c1["witness"]["pose"]) == ["theta_link1", "x_link1", "y_link1"]
     assert c1["witness"]["corank"] == 1 and c1["witness"]["sigma_min"] == 2e-17
+    assert c1["compact"] == "d0 ± l1 ± l2 ± d3 = 0"
+    assert c1["pose_conditions"] == ["theta_link1 = theta_link2 + n1*pi"]
+    assert c2["compact"] == "l1 = 0 and l2 = 0" and c3["compact"] == ""
     assert c2["factors"] == [] and c2["all_of"] == ["l1", "-l1 + l2"]
     assert c2["witness"] is None and c2["notes"] == ["a note"]
     assert c3["system"]["unknowns"] == ["u"] and c3["factors"] == []

@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import sympy
 
 from kcm_cli import cli
-from kcm_cli.singular.conditions import Condition, Witness
+from kcm_cli.singular.conditions import Compact, Condition, SignedSum, Witness
 from kcm_cli.numeric.geometry import Geometry
 from kcm_cli.numeric.scene import configuration_scene, singular_scene, witness_scene
 from kcm_cli.numeric.stress import reactions
@@ -89,8 +90,10 @@ def rrrp_witness():
             "theta_link2": math.pi / 2, "x_link2": 0.0, "y_link2": d0 + l1,
             "theta_link3": 0.0, "x_link3": 0.0, "y_link3": d0 + l1 + l2}
     w = Witness({"d0": d0, "l1": l1, "l2": l2, "d3": d3}, pose, 0.0, 0.0, 1)
-    return Condition("loop-J0-J1-J2-J3", 1, ("J0", "J1", "J2", "J3"), (), (), (),
-                     "d0 ± l1 ± l2 ± d3 = 0", None, None, (), 1, "", witness=w)
+    d0_, l1_, l2_, d3_ = sympy.symbols("d0 l1 l2 d3", positive=True)
+    return Condition(id="loop-J0-J1-J2-J3", corank=1, support=("J0", "J1", "J2", "J3"),
+                     compact_form=Compact((SignedSum((d0_, l1_, l2_, d3_)),)),
+                     codimension=1, witness=w)
 
 
 def test_witness_self_stress_is_in_equilibrium(tmp_path):

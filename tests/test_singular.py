@@ -208,9 +208,7 @@ def test_groebner_elimination_of_the_reduced_system_agrees(name):
 
 def test_pose_conditions_hold_at_the_witnesses():
     """Eqs. 13 and 18 checked numerically: at each loop's witness configuration the link
-    angles satisfy the printed relations mod π, and the slides sit at their extremes."""
-    import re
-
+    angles satisfy the reported relations mod π, and the slides sit at their extremes."""
     from kcm_cli.singular.statics import loop_statics
     from kcm_cli.singular.supports import supports, walk_loop
 
@@ -227,12 +225,10 @@ def test_pose_conditions_hold_at_the_witnesses():
             env = {**{p.symbol: v for p, v in zip(mech.parameters, w.design.values())},
                    **{s: w.pose[s.name] for s in kcm.pose.symbols}}
             ls = loop_statics(mech, walks[c.id], kcm.pose)
-            for _, e in ls.positions:
-                assert abs(float(e.subs(env))) < 1e-8, (c.id, e)
+            assert c.pose_relations == ls.relations + ls.positions
+            for p in ls.positions:
+                assert abs(float(p.expr.subs(env))) < 1e-8, (c.id, p)
             for rel in ls.relations:
-                lhs, rhs = rel.split(" = ")
-                rhs = re.sub(r" \+ n\d+\*pi$", "", rhs)
-                names = {s.name: s for s in list(kcm.pose.symbols) + list(mech.design_symbols)}
-                diff = float(sympy.sympify(lhs, locals=names).subs(env)
-                             - sympy.sympify(rhs, locals=names).subs(env))
+                other = 0 if rel.other is None else kcm.pose.theta(rel.other)
+                diff = float((kcm.pose.theta(rel.link) - other - rel.offset).subs(env))
                 assert abs(np.sin(diff)) < 1e-8, (c.id, rel)

@@ -1,61 +1,361 @@
-"""Result objects of the singularity analysis (part 2), read by reporters and `kcm check`.
+"""Result objects of the singularity analysis, read by reporters, `kcm check` and witnesses.
 
-A `Condition` is one component of the singular set Σ of the KCM on the C-space, with its
-Grashof-type condition on the design parameters (Eqs. 13, 14, 18, 19, 20).
+The data model
+--------------
+An `Analysis` holds `Condition`s. Each is one component of the singular set Σ of the KCM on
+the C-space (Eq. 9) together with the designs for which the component exists (its
+Grashof-type condition, Eqs. 14, 19, 20). A condition says
+
+- *where* the component lies, in `pose_relations`: `AngleRelation` (θ_L ≡ θ_M + offset
+  mod π, Eq. 13), `SlideAtExtreme` (Eq. 18), and for several loops at once
+  `StraightChain`, `LinesMeet`, `ForcesBalance`, or the raw self-stress system
+  (`JointsHold`, `StressBalances`);
+- *for which designs*, twice:
+  - to compute with: `factors` (the design is on the condition when any one vanishes),
+    `all_of` (equations that hold together), `system` (implicit: some values of its
+    unknowns solve every equation), and `dropped` (factors the assumptions rule out);
+  - to read: `compact_form`, a `Compact` whose `parts` hold together (`SignedSum`
+    ρ_0 ± ρ_1 ± … = 0, `Vanishes` e = 0, `EveryDesign`, `Implicit`) and whose `where`
+    qualifiers restrict where it is realised (`RestAssembles`).
+
+Relations hold mathematics (sympy expressions, link and joint names), never pre-written
+sentences to be parsed again. `text()` is each one's plain form, in sympy's `sstr` syntax
+with the file's names: what JSON carries (`compact`, `pose_conditions`) and `sympify` reads
+back. Every other form (LaTeX) is written by `kcm_cli.report` from the fields.
+
+How the model grows
+-------------------
+- Closure regions of the unloaded rest of a mechanism (the rest must still assemble in the
+  support's singular configuration) are further `where` qualifiers: a relation such as
+  "lower ≤ distance ≤ upper" with expressions in the design, or a `System` when no explicit
+  form is known; `check` then reads `where` next to the factors.
+- Explicit closed forms (resultants, discriminants of a forward-kinematics polynomial) are
+  `factors` whose compact part is a `Vanishes`; what stays implicit is a `system` whose
+  compact part is an `Implicit` listing its pose relations.
+- Corank κ ≥ 2 from any set of supports is one condition with `corank` κ, `all_of` the
+  supports' equations and a `compact_form` whose parts are theirs, joined.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
-from typing import Dict, Optional, Tuple
+from typing import Dict, Optional, Tuple, Union
 
 import sympy
+
+from kcm_cli.io.model import pose_names
+
+
+def _plus(e: sympy.Expr) -> str:
+    """' + e' or ' - |e|' after another term; '' for 0."""
+    if e == 0:
+        return ""
+    s = sympy.sstr(e)
+    return f" - {s[1:]}" if s.startswith("-") else f" + {s}"
+
+
+def _term(e: sympy.Expr) -> str:
+    s = sympy.sstr(e)
+    return f"({s})" if isinstance(e, sympy.Add) else s
+
+
+# ------------------------------------------------------------------ design side, compactly
+
+
+@dataclass(frozen=True)
+class SignedSum:
+    """ρ_0 ± ρ_1 ± … ± ρ_m = rhs (Eqs. 14, 19): all 2^m sign choices at once.
+
+    `terms` are the arms in the order they are read (the declaration order of their
+    parameters), each up to sign, none zero; a term may hold square roots."""
+
+    terms: Tuple[sympy.Expr, ...]
+    rhs: sympy.Expr = sympy.Integer(0)
+
+    def lhs_text(self) -> str:
+        return " ± ".join(_term(t) for t in self.terms) if self.terms else "0"
+
+    def text(self) -> str:
+        return f"{self.lhs_text()} = {sympy.sstr(self.rhs)}"
+
+
+@dataclass(frozen=True)
+class Vanishes:
+    """expr = 0, one equation on the design (an all-P loop's closure, a compatibility)."""
+
+    expr: sympy.Expr
+
+    def text(self) -> str:
+        return f"{sympy.sstr(self.expr)} = 0"
+
+
+@dataclass(frozen=True)
+class EveryDesign:
+    """Every design of the family is on the condition (a factor vanishes identically)."""
+
+    def text(self) -> str:
+        return "every design"
+
+
+@dataclass(frozen=True)
+class Implicit:
+    """No explicit form: the design is on the condition when poses satisfying
+    `relations` exist (the condition's `system` states them as equations)."""
+
+    relations: Tuple["PoseRelation", ...]
+
+    def text(self) -> str:
+        return "implicit: " + "; ".join(r.text() for r in self.relations)
+
+
+@dataclass(frozen=True)
+class RestAssembles:
+    """A qualifier: the links `rest`, off the support, must assemble as well (in the
+    condition's `system`)."""
+
+    rest: Tuple[str, ...]
+
+    def text(self) -> str:
+        return "and the rest assembles (implicit)"
+
+
+Part = Union[SignedSum, Vanishes, EveryDesign, Implicit]
+
+
+@dataclass(frozen=True)
+class Compact:
+    """The design side of a condition in its shortest exact form.
+
+    Every one of `parts` holds ("A and B"); `where` qualifies where that is realised
+    ("…, and the rest assembles (implicit)")."""
+
+    parts: Tuple[Part, ...]
+    where: Tuple[RestAssembles, ...] = ()
+
+    def text(self) -> str:
+        return (" and ".join(p.text() for p in self.parts)
+                + "".join(", " + w.text() for w in self.where))
+
+
+# ------------------------------------------------------------------------ the pose side
+
+
+@dataclass(frozen=True)
+class AngleRelation:
+    """θ_link = θ_other + offset + n·π, n an integer (Eq. 13); `other` None: the base.
+
+    `index` numbers the integers n_1, n_2, … within one loop."""
+
+    link: str
+    other: Optional[str]
+    offset: sympy.Expr
+    index: int
+    period: sympy.Expr = sympy.pi
+
+    def text(self) -> str:
+        lhs = pose_names(self.link)[0]
+        n = f"n{self.index}*{sympy.sstr(self.period)}"
+        if self.other is None:
+            return f"{lhs} = {sympy.sstr(self.offset)} + {n}"
+        return f"{lhs} = {pose_names(self.other)[0]}{_plus(self.offset)} + {n}"
+
+
+@dataclass(frozen=True)
+class SlideAtExtreme:
+    """A P joint at an extreme of its stroke: the R centres `centres` on both sides of its
+    slide face each other across it, expr = 0 (Eq. 18)."""
+
+    joint: str
+    centres: Tuple[str, str]
+    expr: sympy.Expr
+
+    def text(self) -> str:
+        return (f"{sympy.sstr(self.expr)} = 0   ({self.joint} at its extreme: "
+                f"{self.centres[0]} and {self.centres[1]} face each other across the slide)")
+
+
+@dataclass(frozen=True)
+class StraightChain:
+    """A loaded chain between two R centres is straight: the distance of its end centres
+    |ends[0] ends[1]| is ± its arms, `length` (a strut)."""
+
+    joints: Tuple[str, ...]
+    ends: Tuple[str, str]
+    length: SignedSum
+
+    def text(self) -> str:
+        return (f"chain {'-'.join(self.joints)} straight: |{self.ends[0]} {self.ends[1]}| = "
+                + self.length.lhs_text())
+
+
+@dataclass(frozen=True)
+class LinesMeet:
+    """The force lines of three straight chains on one link meet in a point (or are
+    parallel): three forces in equilibrium."""
+
+    chains: Tuple[Tuple[str, ...], ...]
+
+    def text(self) -> str:
+        return ("the lines of the chains " + ", ".join("-".join(c) for c in self.chains)
+                + " meet in one point (or are parallel)")
+
+
+@dataclass(frozen=True)
+class ForcesBalance:
+    """The straight chains' forces μ_i (μ_0 = 1, all non-zero) balance every branching
+    link; `multipliers` are the unknown μ_1, …"""
+
+    multipliers: Tuple[sympy.Symbol, ...]
+
+    def text(self) -> str:
+        return "the chains' forces mu_i (mu_0 = 1, all non-zero) balance every branching link"
+
+
+@dataclass(frozen=True)
+class JointsHold:
+    """The constraint equations of `joints` hold (F = 0 on them)."""
+
+    joints: Tuple[str, ...]
+
+    def text(self) -> str:
+        return "constraint equations of the joints"
+
+
+@dataclass(frozen=True)
+class StressBalances:
+    """A self-stress λ on the support: λᵀ JF = 0 on the loaded links, |λ| = 1."""
+
+    multipliers: Tuple[sympy.Symbol, ...]
+
+    def text(self) -> str:
+        return "lambda^T JF = 0 on the loaded links, |lambda| = 1"
+
+
+PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, LinesMeet, ForcesBalance,
+                     JointsHold, StressBalances]
+
+
+# ----------------------------------------------------------------------- the results
 
 
 @dataclass(frozen=True)
 class Witness:
-    """A numerical check: a design on the condition and a singular configuration of it."""
+    """A numerical check of a condition: a design on it and a singular configuration.
+
+    `design` and `pose` map names to values; `residual` is max |F| there, `sigma_min` the
+    smallest singular value of JF relative to the largest, `corank` the numerical corank;
+    `factor` is the factor the design lies on (if any); `found` is False when the search
+    found none (the other fields are then empty or NaN)."""
 
     design: Dict[str, float]
     pose: Dict[str, float]
-    residual: float  # max |F| at (pose, design)
-    sigma_min: float  # smallest singular value of JF, relative to the largest
-    corank: int  # numerical corank of JF there
-    factor: Optional[str] = None  # which factor the design lies on, if any
+    residual: float
+    sigma_min: float
+    corank: int
+    factor: Optional[str] = None
     found: bool = True
 
 
 @dataclass(frozen=True)
 class System:
     """An implicit condition: the design is on it when some values of `unknowns` solve
-    every one of `equations` (FORMAT.md `system`)."""
+    every one of `equations` (`system` in docs/json.md); `reason` says why no explicit form."""
 
     equations: Tuple[sympy.Expr, ...]
     unknowns: Tuple[sympy.Symbol, ...]
     reason: str
 
 
+def _keyword_only(cls):
+    """Refuse positional arguments: a condition has many fields of alike types."""
+    init = cls.__init__
+
+    @functools.wraps(init)
+    def __init__(self, **fields):
+        init(self, **fields)
+
+    cls.__init__ = __init__
+    return cls
+
+
+@_keyword_only
 @dataclass(frozen=True)
 class Condition:
+    """One component of Σ and the designs that realise it (see the module docstring).
+
+    Built with keyword arguments only.
+
+    Attributes
+    ----------
+    id : str
+        A stable name: ``loop-J0-J1-J2-J3`` (one loop), ``support-…`` (several loops),
+        ``corank2-…+…`` (loops loaded at once).
+    corank : int
+        κ, the dimension of the cokernel of JF on the component (Eq. 9).
+    codimension : int
+        Of the component in the C-space of the whole design family.
+    compact_form : Compact
+        The design side, compactly; `compact` is its text.
+    support : tuple of str
+        The joints carrying the self-stress, in file order.
+    loops : tuple of tuple of str
+        The loops (their joints, in walking order) of the support.
+    factors : tuple of sympy.Expr
+        The design is on the condition when any one of them vanishes.
+    all_of : tuple of sympy.Expr or None
+        Equations that must hold together (codimension ≥ 2); then `factors` is empty.
+    system : System or None
+        An implicit condition, when the pose parameters were not eliminated.
+    dropped : tuple of (sympy.Expr, str)
+        Factors that cannot vanish, each with the reason (the declared assumptions).
+    pose_relations : tuple of PoseRelation
+        Where the component lies (Eqs. 13, 18); `pose_conditions` are their texts.
+    reading : str
+        The geometry in one sentence.
+    notes : tuple of str
+        What else holds (open conditions, sign rules).
+    witness : Witness or None
+        Attached by `kcm_cli.numeric.witness` on request; not compared.
+    """
+
     id: str
     corank: int
-    support: Tuple[str, ...]  # joints carrying the self-stress
-    loops: Tuple[Tuple[str, ...], ...]  # the loops (joint tuples) of the support
-    factors: Tuple[sympy.Expr, ...]  # on the condition when any one vanishes
-    dropped: Tuple[Tuple[sympy.Expr, str], ...]  # (factor, why it cannot vanish)
-    compact: str  # e.g. "d0 ± l1 ± l2 ± d3 = 0"
-    all_of: Optional[Tuple[sympy.Expr, ...]]  # simultaneous conditions (codim ≥ 2)
-    system: Optional[System]
-    pose_conditions: Tuple[str, ...]  # readable, like Eq. 13
-    codimension: int  # of the component in the C-space of the design family
-    reading: str  # one-line geometric reading
+    codimension: int
+    compact_form: Compact
+    support: Tuple[str, ...] = ()
+    loops: Tuple[Tuple[str, ...], ...] = ()
+    factors: Tuple[sympy.Expr, ...] = ()
+    all_of: Optional[Tuple[sympy.Expr, ...]] = None
+    system: Optional[System] = None
+    dropped: Tuple[Tuple[sympy.Expr, str], ...] = ()
+    pose_relations: Tuple[PoseRelation, ...] = ()
+    reading: str = ""
     notes: Tuple[str, ...] = ()
     witness: Optional[Witness] = field(default=None, compare=False)
+
+    @property
+    def compact(self) -> str:
+        """The design side in one line, e.g. ``d0 ± l1 ± l2 ± d3 = 0``."""
+        return self.compact_form.text()
+
+    @property
+    def pose_conditions(self) -> Tuple[str, ...]:
+        """The pose relations in words and formulas, e.g. ``theta_link1 = theta_link2 +
+        n1*pi``."""
+        return tuple(r.text() for r in self.pose_relations)
 
 
 @dataclass(frozen=True)
 class Analysis:
+    """Every condition found for a mechanism family.
+
+    `parameters` are the design parameters in declaration order; `links` the mobile
+    links in file order (the pose's blocks, whose θ, x, y the relations name); `complete`
+    is False when the time budget ran out (exit status 3)."""
+
     mechanism: str
     parameters: Tuple[str, ...]
     conditions: Tuple[Condition, ...]
     notes: Tuple[str, ...] = ()
-    complete: bool = True  # False when the time budget ran out (exit status 3)
+    complete: bool = True
+    links: Tuple[str, ...] = ()

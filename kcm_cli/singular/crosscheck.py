@@ -1,6 +1,6 @@
 """An independent symbolic check: eliminate the pose parameters by a Gröbner basis.
 
-On the reduced system G of `kcm.reduce_kcm` (unit pivots and P-joint branches gone, θ through
+On the reduced system G of `reduction.reduce_kcm` (unit pivots and P-joint branches gone, θ through
 c = cos θ, s = sin θ with c² + s² = 1), the singular set is G = 0 together with every maximal
 minor of JG; a lex Gröbner basis with the pose variables first gives the elimination ideal in
 the design parameters (Eqs. 14, 19 by brute force). This is what the paper did by hand and
@@ -19,6 +19,7 @@ from typing import List, Optional, Sequence, Tuple
 import sympy
 
 from kcm_cli.kinematics.reduction import Reduction
+from kcm_cli.singular.factors import sign_key
 
 
 @dataclass(frozen=True)
@@ -31,9 +32,11 @@ def singular_systems(red: Reduction) -> List[Tuple[List[sympy.Expr], List[sympy.
     """For every choice of the P-joint branch signs: polynomial equations of the singular
     set (G = 0, maximal minors of JG = 0, c² + s² = 1) and the pose unknowns."""
     trig, circle, unknowns = {}, [], []
+    pose = red.kcm.pose
     for v in red.variables:
-        if v.name.startswith("theta_"):
-            c, s = sympy.symbols(f"c_{v.name[6:]} s_{v.name[6:]}", real=True)
+        if pose.is_angle(v):
+            link = pose.link_of(v)
+            c, s = sympy.symbols(f"c_{link} s_{link}", real=True)
             trig[sympy.cos(v)], trig[sympy.sin(v)] = c, s
             circle.append(c ** 2 + s ** 2 - 1)
             unknowns += [c, s]
@@ -53,15 +56,17 @@ def singular_systems(red: Reduction) -> List[Tuple[List[sympy.Expr], List[sympy.
 
 
 def _eliminate(red: Reduction, design: Sequence[sympy.Symbol]) -> List[sympy.Expr]:
-    found = []
+    """The irreducible factors, each once up to sign, of the basis elements free of the
+    pose unknowns, over every branch."""
+    found, seen = [], set()
     for eqs, unknowns in singular_systems(red):
         gb = sympy.groebner(eqs, *unknowns, *design, order="lex")
         for g in gb.exprs:
             if not g.free_symbols & set(unknowns):
                 for f, _ in sympy.factor_list(g)[1]:
                     f = sympy.expand(f)
-                    if not f.is_number and not any(sympy.expand(f + h) == 0 or f == h
-                                                   for h in found):
+                    if not f.is_number and sign_key(f) not in seen:
+                        seen.add(sign_key(f))
                         found.append(f)
     return found
 
@@ -96,7 +101,6 @@ def eliminate(red: Reduction, timeout: float = 30.0) -> Optional[Elimination]:
 def agrees(elimination: Elimination, factors: Sequence[sympy.Expr]) -> Tuple[List, List]:
     """(missing, extra): factors of the elimination the analysis lacks, and the reverse,
     compared up to sign."""
-    norm = lambda e: frozenset({sympy.expand(e), sympy.expand(-e)})
-    a = {norm(f): f for f in elimination.factors}
-    b = {norm(f): f for f in factors}
+    a = {sign_key(f): f for f in elimination.factors}
+    b = {sign_key(f): f for f in factors}
     return [a[k] for k in a if k not in b], [b[k] for k in b if k not in a]

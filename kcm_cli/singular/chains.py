@@ -1,0 +1,136 @@
+"""Self-stresses over several loops: chains between branching links, and the raw system.
+
+A loaded chain whose end joints are R centres is a straight strut (the statics of
+`statics.py` along one chain): the distance of its end centres is ± its arms, and its force
+acts along the line through them. Each branching link must then be in equilibrium under the
+struts' forces (three forces: their lines meet in a point). What cannot be said that way is
+the general self-stress system F = 0, λᵀ JF = 0, |λ| = 1 (`raw_system`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+import sympy
+
+from kcm_cli.io.model import Mechanism
+from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.kinematics.pose import Frames, Pose, cross, trig_normal
+from kcm_cli.singular.conditions import (ForcesBalance, JointsHold, LinesMeet, PoseRelation,
+                                         SignedSum, StraightChain, StressBalances)
+from kcm_cli.singular.factors import sign_family
+from kcm_cli.singular.statics import arms_along, is_centre
+from kcm_cli.singular.supports import Chain
+
+
+@dataclass(frozen=True)
+class ChainSystem:
+    """Equations in `unknowns` whose solutions are the support's singular configurations;
+    `relations` say in words and formulas what the equations mean."""
+
+    equations: Tuple[sympy.Expr, ...]
+    unknowns: Tuple[sympy.Symbol, ...]
+    relations: Tuple[PoseRelation, ...]
+    reason: str
+
+
+@dataclass(frozen=True)
+class _Strut:
+    chain: Chain
+    start: sympy.Matrix  # the end centres in R
+    end: sympy.Matrix
+    equation: sympy.Expr  # |end − start|² = (± arms)² for some signs
+    relation: StraightChain
+
+
+def _strut(mech: Mechanism, c: Chain, frames: Frames) -> Optional[_Strut]:
+    """A chain as a straight strut, or None when it ends in a slide or carries no arm."""
+    first, last = mech.joint(c.joints[0]), mech.joint(c.joints[-1])
+    if not is_centre(first) or not is_centre(last) or len(c.joints) < 2:
+        return None
+    arms = arms_along(mech, c, closed=False)
+    lengths = [a.length for a in arms if a.length != 0]
+    if not lengths or any(a.parallel is not None and sympy.simplify(a.parallel) != 0
+                          for a in arms):
+        return None
+    x, y = c.ends
+    cx = frames.place(x, first.point_on(x))
+    cy = frames.place(y, last.point_on(y))
+    d2 = trig_normal((cy - cx).dot(cy - cx))
+    fam = sign_family(lengths)
+    eq = (sympy.Mul(*[sympy.Add(d2, -sympy.expand(f ** 2)) for f in fam], evaluate=False)
+          if len(fam) > 1 else sympy.expand(d2 - fam[0] ** 2))
+    return _Strut(c, cx, cy, eq,
+                  StraightChain(c.joints, (first.name, last.name), SignedSum(tuple(lengths))))
+
+
+def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose):
+    """Force and moment sums on every branching link under the struts' forces
+    μ_e (C_end − C_start): three linear forms in the μ per link."""
+    balance = []
+    for l in branch:
+        fx = fy = m = sympy.Integer(0)
+        a = sympy.Matrix(pose.xy(l))
+        for mu, s in zip(mus, struts):
+            w = s.end - s.start
+            for end, point, sgn in ((s.chain.ends[0], s.start, 1), (s.chain.ends[1], s.end, -1)):
+                if end == l:
+                    fx += sgn * mu * w[0]
+                    fy += sgn * mu * w[1]
+                    m += sgn * mu * cross(point - a, w)
+        balance.extend([fx, fy, m])
+    return balance
+
+
+def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Optional[ChainSystem]:
+    """The singular configurations of a support of several straight chains: each chain
+    straight, and every branching link balanced by the chains' forces. None when a chain
+    ends in a P joint or carries no arm (the general system is used instead)."""
+    frames = Frames(mech, pose)
+    struts: List[_Strut] = []
+    branch: List[str] = []
+    for c in chains:
+        s = _strut(mech, c, frames)
+        if s is None:
+            return None
+        struts.append(s)
+        branch += [l for l in c.ends if l != mech.base and l not in branch]
+    eqs = [s.equation for s in struts]
+    relations: List[PoseRelation] = [s.relation for s in struts]
+    unknowns: List[sympy.Symbol] = [u for l in branch for u in pose.of_link(l)]
+    mus = [sympy.Symbol(f"mu_{i}", real=True) for i in range(len(struts))]
+    balance = _balance(branch, struts, mus, pose)
+    if len(branch) == 1 and len(struts) == 3:
+        # Three forces on one link balance iff their lines meet in a point (or are
+        # parallel): the 3 × 3 determinant of their coefficients vanishes.
+        mat = sympy.Matrix([[sympy.expand(b).coeff(mu) for mu in mus] for b in balance])
+        eqs.append(trig_normal(mat.det(method="berkowitz")))
+        relations.append(LinesMeet(tuple(s.chain.joints for s in struts)))
+    else:
+        eqs.extend(trig_normal(b.subs(mus[0], 1)) for b in balance)
+        unknowns.extend(mus[1:])
+        relations.append(ForcesBalance(tuple(mus[1:])))
+    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations),
+                       "eliminating the branching links' poses needs the discriminant of a "
+                       "forward-kinematics system (degree 6 for a 3-RPR platform): left implicit")
+
+
+def raw_system(mech: Mechanism, kcm: KCM, joints: Sequence[str], links: Sequence[str],
+               constrained: Optional[Sequence[str]] = None) -> ChainSystem:
+    """The general self-stress system on a support: the constraint equations of the
+    `constrained` joints (default: the support's), λᵀ JF = 0 on the links, |λ| = 1, with λ on
+    the support's joints (non-zero on every one of them)."""
+    rows = [i for i, (jn, _) in enumerate(kcm.rows) if jn in joints]
+    held = [i for i, (jn, _) in enumerate(kcm.rows) if jn in (constrained or joints)]
+    lam = [sympy.Symbol(f"lambda_{kcm.rows[i][0]}_{kcm.rows[i][1]}", real=True) for i in rows]
+    unknowns = [u for l in links if l != mech.base for u in kcm.pose.of_link(l)]
+    eqs = [kcm.equations[i] for i in held]
+    for u in unknowns:
+        e = trig_normal(sum(lm * sympy.diff(kcm.equations[i], u) for lm, i in zip(lam, rows)))
+        if e != 0:
+            eqs.append(e)
+    eqs.append(sum(lm ** 2 for lm in lam) - 1)
+    held_joints = tuple(dict.fromkeys(kcm.rows[i][0] for i in held))
+    return ChainSystem(tuple(eqs), tuple(unknowns) + tuple(lam),
+                       (JointsHold(held_joints), StressBalances(tuple(lam))),
+                       "general self-stress system: no closed form for this support")

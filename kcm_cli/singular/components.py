@@ -1,0 +1,142 @@
+"""Corank-1 components of Σ, one per candidate support: a loop, an all-P loop (a couple),
+or several loops loaded at once.
+
+For each, the codimension is counted from the mechanism's mobility μ = p − c and the
+fibre: what the rest of the mechanism (and the loaded part itself) can still do once the
+loaded part sits in its singular configuration.
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence, Tuple
+
+import sympy
+
+from kcm_cli.io.model import Mechanism
+from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.singular.chains import chain_system, raw_system
+from kcm_cli.singular.conditions import (Compact, Condition, EveryDesign, Implicit,
+                                         RestAssembles, System, Vanishes)
+from kcm_cli.singular.factors import design_factors, screen, tidy
+from kcm_cli.singular.statics import LoopStatics
+from kcm_cli.singular.supports import Support
+
+
+def joint_order(mech: Mechanism, joints) -> Tuple[str, ...]:
+    """Joint names once each, in file order."""
+    order = {j.name: i for i, j in enumerate(mech.joints)}
+    return tuple(sorted(set(joints), key=order.get))
+
+
+def fiber(mech: Mechanism, support_links: Sequence[str], support_joints: Sequence[str],
+          free_turns: int = 0) -> int:
+    """Dimension left in a singular configuration once the loaded part is fixed: the rest of
+    the mechanism's count 3k − 2t, plus what the loaded part keeps itself (3 when it does
+    not reach the base; a turn for each link whose loaded joints coincide)."""
+    k_rest = sum(1 for l in mech.mobile_links if l not in support_links)
+    t_rest = sum(1 for j in mech.joints if j.name not in support_joints)
+    floating = 0 if mech.base in support_links else 3
+    return 3 * k_rest - 2 * t_rest + floating + free_turns
+
+
+def rest_note(mech: Mechanism, support_links: Sequence[str]) -> Tuple[str, ...]:
+    """The open condition that the unloaded rest assembles, when there is a rest."""
+    rest = [l for l in mech.mobile_links if l not in support_links]
+    if not rest:
+        return ()
+    return (f"and the rest of the mechanism ({', '.join(rest)}) assembles in that "
+            "configuration (an open condition on the design)",)
+
+
+def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
+                   ls: LoopStatics) -> Tuple[Optional[Condition], Optional[str]]:
+    """The component of one loaded loop (Eqs. 13, 14, 18, 19), or (None, why it has none)."""
+    joints = joint_order(mech, support.joints)
+    links = support.links
+    # A link whose loaded joints coincide can turn about them; with the base, so can the
+    # whole straightened loop.
+    fib = fiber(mech, links, joints, sum(1 for a in ls.arms if a.direction is None))
+    mu = kcm.p - kcm.c
+    cid = "loop-" + "-".join(ls.walk.joints)
+    if ls.couple:
+        return _couple_condition(mech, kcm, cid, joints, ls, fib)
+    if any(e.is_number for _, e in ls.parallel):
+        return None, f"loop {'-'.join(ls.walk.joints)} carries no self-stress: a link's two " \
+                     "slides are not parallel"
+    kept, dropped = screen(tidy(ls.factors))
+    if not kept:
+        return None, (f"loop {'-'.join(ls.walk.joints)} is never loaded: no factor of "
+                      f"{ls.sum.text()} can vanish ({dropped[0][1] if dropped else 'none'})")
+    all_of, notes = None, []
+    if ls.parallel:
+        # A link with two loaded slides: they must be parallel as well (codimension 2).
+        all_of = tuple(sympy.expand(e) for _, e in ls.parallel) + (sympy.Mul(*kept),)
+        notes.append("the slides on " + ", ".join(l for l, _ in ls.parallel) + " must be parallel")
+    if any(f == 0 for f in kept):
+        notes.append("a factor vanishes identically: every design of this family is singular")
+    common = dict(id=cid, corank=1, support=joints, loops=(ls.walk.joints,),
+                  dropped=tuple(dropped), pose_relations=ls.relations + ls.positions,
+                  reading=ls.reading)
+    if fib < 0:
+        # The rest over-constrains the straightened loop: it must still assemble, which is a
+        # further equation on the design. Kept implicit: every joint's equations, the stress
+        # on the loop's joints only.
+        rs = raw_system(mech, kcm, joints, [l.name for l in mech.links],
+                        constrained=[j.name for j in mech.joints])
+        rest = tuple(l for l in mech.mobile_links if l not in links)
+        system = System(rs.equations, rs.unknowns,
+                        f"the rest of the mechanism ({', '.join(rest)}) over-constrains the "
+                        "straightened loop: it must assemble as well")
+        return Condition(**common, codimension=mu + 1 - fib, system=system,
+                         compact_form=Compact((ls.sum,), (RestAssembles(rest),)),
+                         notes=tuple(notes)), None
+    return Condition(**common, codimension=mu + (1 if all_of is None else len(all_of)) - fib,
+                     factors=() if all_of else tuple(kept), all_of=all_of,
+                     compact_form=Compact((ls.sum,)),
+                     notes=rest_note(mech, links) + tuple(notes)), None
+
+
+def _couple_condition(mech: Mechanism, kcm: KCM, cid: str, joints: Tuple[str, ...],
+                      ls: LoopStatics, fib: int) -> Tuple[Optional[Condition], Optional[str]]:
+    """An all-P loop: its relative angles must close round the loop (Π r_out r̄_in real),
+    and then its angle equations are dependent: a couple loads it in every configuration."""
+    closure = ls.closure
+    mu = kcm.p - kcm.c
+    loops = (ls.walk.joints,)
+    if closure.is_number and closure != 0:
+        return None, (f"loop {'-'.join(ls.walk.joints)}: its slides' directions never close "
+                      "round the loop, so the mechanism cannot be assembled (empty C-space)")
+    if closure == 0:
+        # The factor 0 vanishes for every design: "any one factor vanishes" holds (docs/json.md).
+        return Condition(id=cid, corank=1, support=joints, loops=loops,
+                         factors=(sympy.Integer(0),), compact_form=Compact((EveryDesign(),)),
+                         codimension=0, reading=ls.reading,
+                         notes=("every configuration of every design is singular",)), None
+    kept, dropped = design_factors(closure)
+    return Condition(id=cid, corank=1, support=joints, loops=loops, factors=tuple(kept),
+                     dropped=tuple(dropped), compact_form=Compact((Vanishes(closure),)),
+                     codimension=max(0, mu + 1 - max(fib, 0)),
+                     reading=ls.reading + "; it assembles only when its slides' directions close",
+                     notes=("where it assembles, every configuration is singular",)), None
+
+
+def multi_condition(mech: Mechanism, kcm: KCM, support: Support) -> Condition:
+    """A self-stress loading several loops at once (the 3-RPR's fourth component): the
+    chains' system when every chain is a strut, else the raw self-stress system."""
+    joints = joint_order(mech, support.joints)
+    cs = chain_system(mech, support.chains, kcm.pose)
+    if cs is None:
+        cs = raw_system(mech, kcm, joints, support.links)
+    fib = fiber(mech, support.links, joints)
+    branch = support.branch_links(mech.base)
+    reading = ("a self-stress loads the chains " +
+               "; ".join("-".join(c.joints) for c in support.chains) +
+               f" together: each chain straight along its line, the lines balancing "
+               f"{', '.join(branch)}")
+    return Condition(id="support-" + "-".join(joints), corank=1, support=joints,
+                     loops=tuple(c.joints for c in support.chains),
+                     system=System(cs.equations, cs.unknowns, cs.reason),
+                     compact_form=Compact((Implicit(cs.relations),)),
+                     pose_relations=cs.relations,
+                     codimension=kcm.p - kcm.c + 1 - max(fib, 0), reading=reading,
+                     notes=rest_note(mech, support.links))
+
