@@ -377,6 +377,15 @@ def test_conditions_text_and_latex():
     tex = render("conditions", "latex", a)
     assert "d_{0} \\pm l_{1} \\pm l_{2} \\pm d_{3} = 0" in tex
     assert "\\begin{align}" in tex and "\\text{or}" in tex and "\\text{for some }" in tex
+    # Pose conditions are LaTeX (not comments), with the links' subscripts.
+    assert "\\theta_{1} &= \\theta_{2} + n_{1} \\pi" in tex and "% pose" not in tex
+    assert "l_{1} = 0 \\quad\\text{and}\\quad l_{2} = 0" in tex
+    # The singular view leads with the pose side: pose conditions before the design.
+    sing = render("conditions", "latex", a, view="singular")
+    assert sing.index("\\theta_{1} &=") < sing.index("d_{0} \\pm l_{1}")
+    assert "Singular set of the KCM" in sing and "\\text{or}" not in sing
+    tex = render("conditions", "latex", a)
+    assert tex.index("d_{0} \\pm l_{1}") < tex.index("\\theta_{1} &=")
 
 
 def test_branch_relation_tilted_slide(capsys, tmp_path):

@@ -6,9 +6,16 @@ matrices are `bmatrix`. Links named link1, link2, ... get the paper's subscripts
 from __future__ import annotations
 
 import re
-from typing import Dict, List, Sequence
+from typing import Dict, List, Optional, Sequence
 
+import sympy
+
+from kcm_cli.io.model import pose_names
 from kcm_cli.report import names as _names
+from kcm_cli.singular.conditions import (AngleRelation, Compact, EveryDesign, ForcesBalance,
+                                         Implicit, JointsHold, LinesMeet, RestAssembles,
+                                         SignedSum, SlideAtExtreme, StraightChain,
+                                         StressBalances, Vanishes)
 
 
 def _label(name: str, what: str) -> str:
@@ -113,7 +120,7 @@ def jacobian(kcm, evaluation=None, simplify: bool = False) -> str:
 
 def reduced(red, evaluation=None, simplify: bool = False) -> str:
     kcm = red.kcm
-    names = _names.symbol_latex(kcm, red.signs)
+    names = _names.symbol_latex(kcm, red.branches)
     m = red.jacobian()
     lines = [_comment(f"Reduced Jacobian of {kcm.mechanism.name} (cf. Eqs. 12, 17): "
                       f"{m.shape[0]} x {m.shape[1]} from the {kcm.c} x {kcm.p} JF; same "
@@ -142,43 +149,164 @@ def at_comment(ev) -> str:
 
 
 # ------------------------------------------------------------ the singular analysis
+# Written from the conditions' structure (`singular.conditions`): terms, relations and
+# names, never by re-reading their plain text.
 
 
-def condition(c) -> str:
+def _term(e, names: Dict) -> str:
+    t = _names.latex(e, names)
+    return f"({t})" if isinstance(e, sympy.Add) else t
+
+
+def _after(e, names: Dict) -> str:
+    """' + e' or ' - |e|' after another term; '' for 0."""
+    if e == 0:
+        return ""
+    t = _names.latex(e, names)
+    return f" - {t[1:].lstrip()}" if t.startswith("-") else f" + {t}"
+
+
+def _text(s: str) -> str:
+    return "\\text{" + _names.latex_escape(s) + "}"
+
+
+def _chain(joints) -> str:
+    return "--".join(joints)
+
+
+def _sum(p: SignedSum, names: Dict) -> str:
+    lhs = " \\pm ".join(_term(t, names) for t in p.terms) if p.terms else "0"
+    return f"{lhs} = {_names.latex(p.rhs, names)}"
+
+
+def _theta(link: str, names: Dict) -> str:
+    s = sympy.Symbol(pose_names(link)[0], real=True)
+    return names.get(s) or sympy.latex(s)
+
+
+def relation(r, names: Dict, amp: str = "&") -> str:
+    """One pose relation: an `align` row (`amp` before the relation sign; "" inline)."""
+    if isinstance(r, AngleRelation):
+        n = f"n_{{{r.index}}} {_names.latex(r.period, names)}"
+        if r.other is None:
+            rhs = n if r.offset == 0 else f"{_names.latex(r.offset, names)} + {n}"
+        else:
+            rhs = f"{_theta(r.other, names)}{_after(r.offset, names)} + {n}"
+        return f"{_theta(r.link, names)} {amp}= {rhs}"
+    if isinstance(r, SlideAtExtreme):
+        return (f"{_names.latex(r.expr, names)} {amp}= 0 \\qquad "
+                + _text(f"({r.joint} at its extreme: {r.centres[0]} and {r.centres[1]} face "
+                        "each other across the slide)"))
+    if isinstance(r, StraightChain):
+        ends = "\\,".join("\\mathrm{%s}" % _names.latex_escape(e) for e in r.ends)
+        arms = " \\pm ".join(_term(t, names) for t in r.length.terms)
+        return (f"\\lvert {ends} \\rvert {amp}= {arms} \\qquad "
+                + _text(f"(chain {_chain(r.joints)} straight)"))
+    if isinstance(r, LinesMeet):
+        return amp + _text("the lines of the chains " + ", ".join(_chain(c) for c in r.chains)
+                           + " meet in one point (or are parallel)")
+    if isinstance(r, ForcesBalance):
+        return (amp + _text("the chains' forces ") + "\\mu_{i} "
+                + _text("(") + "\\mu_{0} = 1" + _text(", all non-zero) balance every "
+                                                     "branching link"))
+    if isinstance(r, JointsHold):
+        return f"F {amp}= 0 \\qquad " + _text("(the constraint equations of the joints "
+                                          + ", ".join(r.joints) + ")")
+    if isinstance(r, StressBalances):
+        return (f"\\lambda^{{T}} JF {amp}= 0 \\quad " + _text("on the loaded links") + ", \\quad "
+                "\\lvert \\lambda \\rvert = 1")
+    raise TypeError(f"no LaTeX for pose relation {r!r}")
+
+
+def _part(p, names: Dict) -> str:
+    if isinstance(p, SignedSum):
+        return _sum(p, names)
+    if isinstance(p, Vanishes):
+        return f"{_names.latex(p.expr, names)} = 0"
+    if isinstance(p, EveryDesign):
+        return _text("every design")
+    if isinstance(p, Implicit):
+        return (_text("implicit: poses exist where ") + ";\\ ".join(
+            relation(r, names, amp="") for r in p.relations))
+    raise TypeError(f"no LaTeX for compact part {p!r}")
+
+
+def compact(cf: Compact, names: Dict) -> str:
+    """A condition's compact form: its parts joined by 'and', then its qualifiers."""
+    out = " \\quad\\text{and}\\quad ".join(_part(p, names) for p in cf.parts)
+    for w in cf.where:
+        if isinstance(w, RestAssembles):
+            out += ", \\quad " + _text("and the rest (" + ", ".join(w.rest) + ") assembles")
+        else:
+            raise TypeError(f"no LaTeX for qualifier {w!r}")
+    return out
+
+
+def _align(rows: Sequence[str]) -> List[str]:
+    return ["\\begin{align}", " \\\\\n".join(rows), "\\end{align}"]
+
+
+def _pose_block(c, names: Dict) -> List[str]:
+    if not c.pose_relations:
+        return []
+    rows = [relation(r, names) for r in c.pose_relations]
+    ints = [f"n_{{{r.index}}}" for r in c.pose_relations if isinstance(r, AngleRelation)]
+    if ints:
+        rows[-1] += " \\qquad " + ", ".join(dict.fromkeys(ints)) + _text(" integers")
+    return [_comment("where: the pose conditions")] + _align(rows)
+
+
+def _design_block(c, names: Dict) -> List[str]:
+    """The design side in full (factors, simultaneous equations or an implicit system),
+    then compactly."""
+    eq = " &= 0"
+    if c.all_of is not None:
+        lines = _align([_names.latex(e, names) + eq for e in c.all_of])
+    elif c.factors:
+        items = [_names.latex(f, names) + eq for f in c.factors]
+        lines = _align([s + " \\quad\\text{or}" for s in items[:-1]] + items[-1:])
+    elif c.system is not None:
+        unknowns = ", ".join(_names.latex(u, names) for u in c.system.unknowns)
+        items = [_names.latex(e, names) + eq for e in c.system.equations]
+        lines = [_comment("implicit: for some values of "
+                          + ", ".join(map(str, c.system.unknowns)))]
+        lines += _align([" \\\\\n".join(items) + " \\qquad \\text{for some } " + unknowns])
+    else:
+        return ["\\begin{equation}", compact(c.compact_form, names), "\\end{equation}"]
+    if not c.compact_form.parts and not c.compact_form.where:
+        return lines
+    return lines + [_comment("compactly: "), "\\begin{equation*}",
+                    compact(c.compact_form, names), "\\end{equation*}"]
+
+
+def _witness_comment(c) -> List[str]:
+    if c.witness is None or not c.witness.found:
+        return []
+    w = c.witness
+    return [_comment("witness design: " + ", ".join(
+        f"{k}={_fmt(v)}" for k, v in sorted(w.design.items(),
+                                            key=lambda kv: _names.natural_key(kv[0])))
+        + f"; sigma_min = {_fmt(w.sigma_min)}")]
+
+
+def condition(c, names: Optional[Dict] = None, view: str = "grashof") -> str:
+    """One condition: the design side first (view "grashof"), or the pose side first and
+    the design compactly (view "singular")."""
+    names = names or {}
     lines = [_comment(f"{c.id}: corank {c.corank}, codimension {c.codimension}; support "
                       + ", ".join(c.support))]
     if c.reading:
         lines.append(_comment(c.reading))
-    for p in c.pose_conditions:
-        lines.append(_comment("pose: " + p))
+    if view == "singular":
+        lines += _pose_block(c, names)
+        lines += [_comment("designs:"), "\\begin{equation}", compact(c.compact_form, names),
+                  "\\end{equation}"]
+        return "\n".join(lines + _witness_comment(c))
     for f, r in c.dropped:
         lines.append(_comment(f"dropped {f}: {r}"))
-    if c.witness is not None and c.witness.found:
-        w = c.witness
-        lines.append(_comment("witness design: " + ", ".join(
-            f"{k}={_fmt(v)}" for k, v in sorted(w.design.items(),
-                                                key=lambda kv: _names.natural_key(kv[0])))
-            + f"; sigma_min = {_fmt(w.sigma_min)}"))
-    if c.all_of is not None:
-        items = [_names.latex(e, {}) + " &= 0" for e in c.all_of]
-        lines += ["\\begin{align}", " \\\\\n".join(items), "\\end{align}"]
-    elif c.factors:
-        items = [_names.latex(f, {}) + " &= 0" for f in c.factors]
-        if len(items) > 1:
-            items = [s + " \\quad\\text{or}" for s in items[:-1]] + items[-1:]
-        lines += ["\\begin{align}", " \\\\\n".join(items), "\\end{align}"]
-    elif c.system is not None:
-        unknowns = ", ".join(_names.latex(u, {}) for u in c.system.unknowns)
-        items = [_names.latex(e, {}) + " &= 0" for e in c.system.equations]
-        lines += [_comment(f"implicit: for some values of {', '.join(map(str, c.system.unknowns))}"),
-                  "\\begin{align}", " \\\\\n".join(items) + " \\qquad \\text{for some } "
-                  + unknowns, "\\end{align}"]
-    else:
-        lines += ["\\begin{equation}", _names.latex_compact(c.compact), "\\end{equation}"]
-    if c.compact and (c.factors or c.all_of is not None or c.system is not None):
-        lines.append(_comment("compactly: ") + "\n" + "\\begin{equation*}\n"
-                     + _names.latex_compact(c.compact) + "\n\\end{equation*}")
-    return "\n".join(lines)
+    lines += _witness_comment(c)
+    lines += _design_block(c, names)
+    return "\n".join(lines + _pose_block(c, names))
 
 
 def _fmt(x) -> str:
@@ -186,10 +314,22 @@ def _fmt(x) -> str:
 
 
 def conditions(analysis, pose_names=None, view: str = "grashof") -> str:
-    head = _comment(f"Grashof-type conditions of {analysis.mechanism} on "
-                    + ", ".join(analysis.parameters)
-                    + ("" if analysis.complete else " (incomplete: time budget ran out)"))
-    parts = [head] + [condition(c) for c in analysis.conditions]
+    """`kcm grashof` (view "grashof") or `kcm singular` (view "singular": Σ by corank)."""
+    names = _names.pose_latex(analysis.links)
+    cut = "" if analysis.complete else " (incomplete: time budget ran out)"
+    if view == "singular":
+        n = len(analysis.conditions)
+        parts = [_comment(f"Singular set of the KCM of {analysis.mechanism} on its C-space: "
+                          f"{n} component{'s' if n != 1 else ''}{cut}")]
+        for k in sorted({c.corank for c in analysis.conditions}):
+            group = [c for c in analysis.conditions if c.corank == k]
+            parts.append(_comment(f"Σ^{k}: corank {k}, {len(group)} component"
+                                  f"{'s' if len(group) != 1 else ''}"))
+            parts += [condition(c, names, view) for c in group]
+    else:
+        parts = [_comment(f"Grashof-type conditions of {analysis.mechanism} on "
+                          + ", ".join(analysis.parameters) + cut)]
+        parts += [condition(c, names, view) for c in analysis.conditions]
     for n in analysis.notes:
         parts.append(_comment(n))
     return "\n\n".join(parts)

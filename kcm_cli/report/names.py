@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import functools
 import re
-from typing import Dict, Iterable, List, Sequence
+from typing import Dict, Iterable, Sequence
 
 import sympy
 
+from kcm_cli.io.model import pose_names
 from kcm_cli.io.printing import ordered_sstr  # noqa: F401  (re-exported for the reporters)
 
 
@@ -56,21 +57,24 @@ def link_subscripts(links: Sequence[str]) -> Dict[str, str]:
     return {l: r"\mathrm{" + latex_escape(l) + "}" for l in links}
 
 
-def symbol_latex(kcm, signs: Iterable[sympy.Symbol] = ()) -> Dict[sympy.Symbol, str]:
-    """LaTeX names: θ, x, y of each mobile link with the link's subscript, parameters as
-    sympy prints them (d0 → d_{0}, beta → \\beta), branch signs ε_{J4}."""
-    sub = link_subscripts(list(kcm.pose.links))
+def pose_latex(links: Sequence[str]) -> Dict[sympy.Symbol, str]:
+    """LaTeX names of θ, x, y of each mobile link (in file order), with the link's
+    subscript: theta_link1 → \\theta_{1}."""
+    sub = link_subscripts(list(links))
     out: Dict[sympy.Symbol, str] = {}
-    for link in kcm.pose.links:
-        s = sub[link]
-        th = kcm.pose.theta(link)
-        x, y = kcm.pose.xy(link)
-        out[th] = r"\theta_{%s}" % s
-        out[x] = "x_{%s}" % s
-        out[y] = "y_{%s}" % s
-    for sign in signs:
-        joint = sign.name[len("eps_"):] if sign.name.startswith("eps_") else sign.name
-        out[sign] = r"\varepsilon_{\mathrm{%s}}" % latex_escape(joint)
+    for link in links:
+        for name, tex in zip(pose_names(link), (r"\theta_{%s}", "x_{%s}", "y_{%s}")):
+            out[sympy.Symbol(name, real=True)] = tex % sub[link]
+    return out
+
+
+def symbol_latex(kcm, branches: Iterable = ()) -> Dict[sympy.Symbol, str]:
+    """LaTeX names: θ, x, y of each mobile link with the link's subscript, parameters as
+    sympy prints them (d0 → d_{0}, beta → \\beta), the sign of each reduction branch
+    ε_{J4}."""
+    out = pose_latex(kcm.pose.links)
+    for b in branches:
+        out[b.sign] = r"\varepsilon_{\mathrm{%s}}" % latex_escape(b.joint)
     return out
 
 
@@ -109,32 +113,6 @@ def latex(e, names: Dict[sympy.Symbol, str]) -> str:
         sub[t] = holder(t, r"%s%s" % (_TRIG[t.func], arg_latex(t.args[0])))
     e = e.xreplace(sub)
     return sympy.latex(e, symbol_names=names)
-
-
-def latex_identifier(name: str) -> str:
-    """A bare name from the file (a parameter in a compact condition) as LaTeX."""
-    return sympy.latex(sympy.Symbol(name))
-
-
-def latex_compact(text: str) -> str:
-    """'d0 ± l1 ± l2 ± d3 = 0' → 'd_{0} \\pm l_{1} \\pm l_{2} \\pm d_{3} = 0'."""
-    def word(m):
-        w = m.group(0)
-        if w in ("sin", "cos", "tan", "sqrt"):
-            return "\\" + w
-        if w == "pi":
-            return r"\pi"
-        return latex_identifier(w)
-
-    out = re.sub(r"[A-Za-z_][A-Za-z_0-9]*", word, text)
-    for a, b in (("±", r" \pm "), ("∓", r" \mp "), ("≠", r" \neq "), ("≤", r" \leq "),
-                 ("≥", r" \geq "), ("·", r" \cdot "), ("*", " "), ("π", r"\pi ")):
-        out = out.replace(a, b)
-    return re.sub(r"  +", " ", out).strip()
-
-
-def latex_list(items: List[str]) -> str:
-    return ", ".join(items)
 
 
 @functools.lru_cache(maxsize=4096)
