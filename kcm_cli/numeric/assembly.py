@@ -25,6 +25,7 @@ import numpy as np
 
 from kcm_cli.deadline import Deadline, OutOfTime
 from kcm_cli.io.design import design_problems
+from kcm_cli.kinematics.joints import kind_of
 from kcm_cli.numeric.lambdified import NumericKCM
 
 TWO_PI = 2.0 * math.pi
@@ -82,7 +83,7 @@ def nothing_to_compute(num: NumericKCM, what: str) -> Optional[str]:
 
 def angle_mask(num: NumericKCM) -> np.ndarray:
     """True for the θ columns of the KCM (periodic, 2π)."""
-    return np.array([s.name.startswith("theta_") for s in num.pose], dtype=bool)
+    return np.array(num.kcm.pose.angle_mask, dtype=bool)
 
 
 def wrap(a):
@@ -335,13 +336,10 @@ def _default_inputs(num, delta, seed=0, starts=24, work=None):
     dof = num.p - rank
     mech = num.kcm.mechanism
     names = [s.name for s in num.pose]
-    cranks = []
-    for j in mech.joints:
-        if j.type.value == "R" and mech.base in j.links:
-            other = j.other(mech.base)
-            cranks.append(f"theta_{other}")
-    order = [n for n in cranks if n in names]
-    order += [n for n in names if n.startswith("theta_") and n not in order]
+    pose = num.kcm.pose
+    cranks = [kind_of(j).base_input(j, pose, mech.base) for j in mech.joints]
+    order = [s.name for s in cranks if s is not None and s.name in names]
+    order += [n for n in names if pose.is_angle(n) and n not in order]
     order += [n for n in names if n not in order]
     chosen: List[int] = []
     keep = list(range(num.p))
@@ -356,7 +354,7 @@ def _default_inputs(num, delta, seed=0, starts=24, work=None):
             keep = rest
     values = {}
     for i in sorted(chosen):
-        values[names[i]] = float(wrap(u[i])) if names[i].startswith("theta_") else float(u[i])
+        values[names[i]] = float(wrap(u[i])) if pose.is_angle(names[i]) else float(u[i])
     # Round to readable values when the design still assembles there (from u first: a
     # mechanism with many links is rarely assembled from random starts).
     rounded = {k: round(v, 2) for k, v in values.items()}

@@ -59,6 +59,7 @@ class CSpace:
     step: float = 0.05
     notes: Tuple[str, ...] = field(default=())
     complete: bool = True  # False when the work budget or the deadline cut the trace short
+    angle_mask: Tuple[bool, ...] = ()  # which of `names` are angles (Pose.angle_mask)
 
     @property
     def n_components(self) -> int:
@@ -67,6 +68,9 @@ class CSpace:
     @property
     def residual(self) -> float:
         return max((c.residual for c in self.curves), default=0.0)
+
+    def is_angle(self, name: str) -> bool:
+        return self.angle_mask[self.names.index(name)]
 
 
 class NotOneDof(AssemblyError):
@@ -298,7 +302,7 @@ def trace_cspace(num: NumericKCM, design: Optional[Dict] = None, step: float = 0
     notes = (_budget_note(work, num.p, cut),) if cut else ()
     design_out = {p.name: float(v) for p, v in zip(num.kcm.mechanism.parameters, delta)}
     return CSpace(tuple(s.name for s in num.pose), design_out, tuple(curves), components,
-                  sing, step, notes, not cut)
+                  sing, step, notes, not cut, num.kcm.pose.angle_mask)
 
 
 def _budget_note(work: Work, p: int, cut: Sequence[str]) -> str:
@@ -393,10 +397,10 @@ def default_axes(cs: CSpace) -> Tuple[str, str]:
     for c in cs.curves:
         span = np.maximum(span, c.points.max(axis=0) - c.points.min(axis=0))
     names = list(cs.names)
-    moving = [i for i, n in enumerate(names) if n.startswith("theta_") and span[i] > 1e-6]
+    moving = [i for i, n in enumerate(names) if cs.is_angle(n) and span[i] > 1e-6]
     order = moving[:1] + moving[-1:] if len(moving) >= 2 else moving
     order += sorted((i for i, n in enumerate(names)
-                     if not n.startswith("theta_") and span[i] > 1e-6), key=lambda i: -span[i])
+                     if not cs.is_angle(n) and span[i] > 1e-6), key=lambda i: -span[i])
     order += [i for i in range(len(names)) if i not in order]
     return names[order[0]], names[order[1]]
 

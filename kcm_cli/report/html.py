@@ -27,6 +27,7 @@ from kcm_cli.singular.conditions import Analysis, Condition
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.model import Mechanism
+from kcm_cli.report import names as _names
 
 MAX_FACTORS = 8  # factors rendered as formulas per condition; the rest listed as text
 MAX_LATEX = 400  # longer formulas are shown as text
@@ -48,14 +49,6 @@ def _png_data(fig) -> str:
 def _img(data: str, alt: str, cls: str = "") -> str:
     c = f' class="{cls}"' if cls else ""
     return f'<img{c} alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
-
-
-def _latex_names(expr) -> Dict[sympy.Symbol, str]:
-    names = {}
-    for s in expr.free_symbols:
-        if s.name.startswith("eps_"):
-            names[s] = r"\varepsilon_{" + s.name[4:] + "}"
-    return names
 
 
 _FORMULA_CACHE: Dict[str, str] = {}
@@ -98,7 +91,7 @@ def expr_formula(expr, lhs: Optional[str] = None, rhs: Optional[str] = "0",
     if _late(deadline):  # not even the LaTeX: sympy.latex of a big expression costs too
         alt = (f"{lhs} = " if lhs else "") + str(expr) + (f" = {rhs}" if rhs is not None else "")
         return f"<code>{html.escape(alt)}</code>"
-    tex = sympy.latex(expr, symbol_names=_latex_names(expr))
+    tex = sympy.latex(expr)
     if lhs:
         tex = f"{lhs} = {tex}"
     if rhs is not None:
@@ -107,17 +100,21 @@ def expr_formula(expr, lhs: Optional[str] = None, rhs: Optional[str] = "0",
     return formula(tex, alt, deadline=deadline)
 
 
-def unicode_expr(expr) -> str:
-    """A short plain-HTML form of an expression (for matrix cells)."""
+def unicode_expr(expr, names: Optional[Dict[str, str]] = None) -> str:
+    """A short plain-HTML form of an expression (for matrix cells); `names` are the HTML
+    forms of some symbols (`report.names.html_names`)."""
+    import re
+
     s = str(expr)
+    holders: Dict[str, str] = {}
+    if names:
+        words = re.compile(r"\b(%s)\b" % "|".join(map(re.escape, names)))
+        s = words.sub(lambda m: holders.setdefault(m.group(1), f"\x00{len(holders)}\x00"), s)
     for a, b in (("**2", "²"), ("**3", "³"), ("*", "·"), ("sqrt", "√")):
         s = s.replace(a, b)
     s = html.escape(s)
-    import re
-
-    s = re.sub(r"\btheta_(\w+)", r"θ<sub>\1</sub>", s)
-    s = re.sub(r"\b([xy])_(\w+)", r"\1<sub>\2</sub>", s)
-    s = re.sub(r"\beps_(\w+)", r"ε<sub>\1</sub>", s)
+    for name, holder in holders.items():
+        s = s.replace(holder, names[name])
     return s
 
 
@@ -187,6 +184,7 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     _matplotlib()
     kcm = kcm or compile_kcm(mech)
     red = reduce_kcm(kcm)
+    hn = _names.html_names(kcm.pose.links, red.branches)
     graph = build_graph(mech)
     values = _design_values(mech, design)
     delta = np.array(list(values.values()), dtype=float)
@@ -286,7 +284,7 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     # KCM.
     parts.append("<h2>Kinematic constraint map F</h2>")
     parts.append(f"<p>{kcm.c} equations in the {kcm.p} pose parameters "
-                 + ", ".join(unicode_expr(s) for s in kcm.pose.symbols) + ".</p>")
+                 + ", ".join(unicode_expr(s, hn) for s in kcm.pose.symbols) + ".</p>")
     rows = []
     for i, (e, (jn, k)) in enumerate(zip(kcm.equations, kcm.rows), 1):
         rows.append([str(i), esc(jn), str(k + 1),
@@ -300,12 +298,13 @@ def report_page(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
                  f"{len(red.branches)} P-joint angle branch(es): a {J.shape[0]} × "
                  f"{J.shape[1]} matrix with the corank of JF on the C-space.</p>")
     if J.shape[0] and J.shape[1]:
-        rows = [[unicode_expr(J[i, j]) for j in range(J.shape[1])] for i in range(J.shape[0])]
-        parts.append(_table([unicode_expr(v) for v in red.variables], rows, "m"))
+        rows = [[unicode_expr(J[i, j], hn) for j in range(J.shape[1])]
+                for i in range(J.shape[0])]
+        parts.append(_table([unicode_expr(v, hn) for v in red.variables], rows, "m"))
     if red.branches:
         parts.append("<p>Branches: " + "; ".join(
             f"θ<sub>{esc(b.link)}</sub> from joint {esc(b.joint)} "
-            f"(sign {unicode_expr(b.sign)} = ±1)" for b in red.branches) + "</p>")
+            f"(sign {unicode_expr(b.sign, hn)} = ±1)" for b in red.branches) + "</p>")
 
     # Conditions.
     parts.append("<h2>Singular set and Grashof-type conditions</h2>")
@@ -421,7 +420,8 @@ def _condition_html(mech, kcm, num, cond: Condition, chk, deadline: Optional[Dea
         out.append("</ul>")
     if cond.system is not None:
         out.append("<p>Implicit: the design is on the condition when some values of "
-                   + ", ".join(unicode_expr(u) for u in cond.system.unknowns)
+                   + ", ".join(unicode_expr(u, _names.html_names(kcm.pose.links))
+                               for u in cond.system.unknowns)
                    + f" solve all {len(cond.system.equations)} equations"
                    + (f" ({esc(cond.system.reason)})" if cond.system.reason else "") + ":</p><ul>")
         out += [f"<li>{expr_formula(e, deadline=deadline)}</li>"

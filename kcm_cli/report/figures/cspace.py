@@ -39,7 +39,7 @@ def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = No
                 legend: bool = True, fontsize: int = 10):
     names = list(cs.names)
     i, j = names.index(axes[0]), names.index(axes[1])
-    is_angle = (axes[0].startswith("theta_"), axes[1].startswith("theta_"))
+    is_angle = (cs.is_angle(axes[0]), cs.is_angle(axes[1]))
     for k, comp in enumerate(cs.components):
         col = COLOURS[k % len(COLOURS)]
         label = f"component {k + 1}"
