@@ -17,9 +17,11 @@ kind here fills in `JointKind`:
 - `base_input(joint, pose, base)`: its part in assembly, the pose parameter a user would
   turn when the joint sits on the base (an R joint's crank angle), or None.
 
-Adding a joint kind: its value in `model.JointType` and in the schema's `type` enum, and one
-subclass here, registered in `KINDS`, that implements every item above. No other module
-branches on the kind of a joint.
+Adding a joint kind: its value in `model.JointType` and in the schema (its `type` and the
+keys it takes, which the loader checks), and one subclass here, registered in `KINDS`, that
+implements every item above. Nothing downstream branches on R or P: the statics reads
+elements, the reduction `fixes_angle`, assembly `base_input`, and pictures draw a joint
+with slide roles as a block on its guide, any other as a pin.
 """
 from __future__ import annotations
 

@@ -41,7 +41,7 @@ class Geometry:
         for j in mech.joints:
             exprs += list(frames.place(j.plus, j.points[0]))
             exprs += list(frames.place(j.minus, j.points[1]))
-            if j.type is JointType.P:
+            if j.directions is not None:  # a slide (P joint)
                 exprs += list(frames.rotate(j.plus, j.directions[0]))
                 exprs += list(frames.rotate(j.minus, j.directions[1]))
         args = (sympy.Matrix(kcm.pose.symbols), sympy.Matrix(mech.design_symbols))
@@ -55,7 +55,7 @@ class Geometry:
             pp, pm = v[k:k + 2], v[k + 2:k + 4]
             k += 4
             dp = dm = None
-            if j.type is JointType.P:
+            if j.directions is not None:  # a slide (P joint)
                 dp, dm = v[k:k + 2], v[k + 2:k + 4]
                 k += 4
             out.append(JointPlace(j.name, j.type, j.plus, j.minus, pp, pm, dp, dm))

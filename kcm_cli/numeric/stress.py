@@ -12,7 +12,7 @@ from typing import List
 
 import numpy as np
 
-from kcm_cli.io.model import JointType
+from kcm_cli.kinematics.joints import kind_of
 from kcm_cli.numeric.geometry import Geometry, slider_roles
 from kcm_cli.numeric.lambdified import NumericKCM
 
@@ -53,7 +53,7 @@ def reactions(num: NumericKCM, u, delta, lam: np.ndarray, geometry: Geometry
         r0, r1 = num.kcm.joint_rows(j.name)
         lj = lam[[r0, r1]]
         jp = places[j.name]
-        if j.type is JointType.P:
+        if kind_of(j).slide_roles(j, mech.base) is not None:
             link, _, ref, _, _ = slider_roles(mech, jp)
         else:
             link, ref = j.plus, jp.p_plus

@@ -12,7 +12,6 @@ from typing import Dict, List, Sequence, Tuple
 
 import numpy as np
 
-from kcm_cli.io.model import JointType
 from kcm_cli.numeric.geometry import slider_roles
 from kcm_cli.numeric.scene import Scene
 from kcm_cli.report.figures.style import COLOURS, DEFAULT_SIZE, pyplot_free_figure, save_figure
@@ -55,7 +54,7 @@ def figure_of(scene: Scene, size: Tuple[int, int] = DEFAULT_SIZE):
     guides = []  # (guide link, point on line, unit dir, block link, block point, joint)
     rjoints = []
     for jp in places:
-        if jp.type is JointType.R:
+        if jp.d_plus is None:  # no slide: a pin
             rjoints.append(jp)
             anchors[jp.plus].append(jp.p_plus)
             anchors[jp.minus].append(jp.p_plus)
