@@ -1,6 +1,6 @@
 """The mechanism graph: links as nodes, joints as edges, a basis of independent loops.
 
-Pipeline stage 1b: `Mechanism` → `MechanismGraph` (counts k, t, p, c, d, μ of Sec. 3).
+`Mechanism` → `MechanismGraph`, with the counts k, t, p, c, d, μ of Sec. 3.
 """
 from __future__ import annotations
 
@@ -25,6 +25,9 @@ class Loop:
 
 @dataclass(frozen=True)
 class MechanismGraph:
+    """Links, joints (name, plus, minus), the base, a loop basis and the counts of Sec. 3:
+    k mobile links, t joints, d design parameters, p = 3k, c = 2t, μ = p − c."""
+
     links: Tuple[str, ...]
     joints: Tuple[Tuple[str, str, str], ...]  # (name, plus, minus)
     base: str
@@ -85,6 +88,33 @@ def _path_to_root(parent, link):
 
 
 def build_graph(mech: Mechanism) -> MechanismGraph:
+    r"""The graph of a mechanism and its loop basis: the fundamental loops of a
+    breadth-first spanning tree from the base, each started at the base when it passes
+    through it.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        A loaded mechanism.
+
+    Returns
+    -------
+    MechanismGraph
+
+    Examples
+    --------
+    >>> from kcm_cli.io.loader import load_mechanism_text
+    >>> fourbar = load_mechanism_text(
+    ...     "name: 4R\nparameters: {a: 1, b: 2, c: 2, g: 2}\n"
+    ...     "links: [ground, crank, coupler, rocker]\nbase: ground\njoints:\n"
+    ...     "  - {type: R, links: [ground, crank], points: [[0, 0], [0, 0]]}\n"
+    ...     "  - {type: R, links: [crank, coupler], points: [[a, 0], [0, 0]]}\n"
+    ...     "  - {type: R, links: [coupler, rocker], points: [[b, 0], [c, 0]]}\n"
+    ...     "  - {type: R, links: [rocker, ground], points: [[0, 0], [g, 0]]}\n")
+    >>> g = build_graph(fourbar)
+    >>> g.k, g.t, g.mobility, [loop.joints for loop in g.loops]
+    (3, 4, 1, [('J0', 'J1', 'J2', 'J3')])
+    """
     parent, tree = spanning_tree(mech)
     loops = []
     for j in mech.joints:
