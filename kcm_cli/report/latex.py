@@ -206,9 +206,8 @@ def relation(r, names: Dict, amp: str = "&") -> str:
         return amp + _text("the lines of the chains " + ", ".join(_chain(c) for c in r.chains)
                            + " meet in one point (or are parallel)")
     if isinstance(r, ForcesBalance):
-        return (amp + _text("the chains' forces ") + "\\mu_{i} "
-                + _text("(") + "\\mu_{0} = 1" + _text(", all non-zero) balance every "
-                                                     "branching link"))
+        return (amp + _text("the chains' forces ") + "\\mu_{i} \\ (\\mu_{0} = 1, "
+                + _text("all non-zero") + ") " + _text(" balance every branching link"))
     if isinstance(r, JointsHold):
         return f"F {amp}= 0 \\qquad " + _text("(the constraint equations of the joints "
                                           + ", ".join(r.joints) + ")")
