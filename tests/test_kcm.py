@@ -362,3 +362,28 @@ def test_reduction_keeps_corank_when_not_singular_nearby(rpr):
         u = u - np.linalg.lstsq(nk.J(u, delta), F, rcond=None)[0]
     paper = eq17(u, kcm.pose.names, delta[i], d["a2"], d["alpha"])
     check_coranks(kcm, Reduced(red), paper, u, delta, expected=0)
+
+
+def test_every_joint_kind_fills_in_what_each_stage_asks():
+    """kinematics/joints.py: each kind of model.JointType has its two row labels, its
+    equations and statics element, and, when it fixes an angle, that angle's branch."""
+    from kcm_cli.io.model import JointType
+    from kcm_cli.kinematics.joints import KINDS, JointKind
+
+    assert set(KINDS) == set(JointType)
+    for kind in KINDS.values():
+        assert len(kind.rows) == 2 and kind.type in KINDS
+        for method in ("equations", "element"):
+            assert getattr(type(kind), method) is not getattr(JointKind, method), (kind, method)
+        if kind.fixes_angle:
+            assert type(kind).angle_branch is not JointKind.angle_branch
+
+
+def test_row_labels_and_angle_columns_come_from_the_kinds_and_the_pose():
+    """Row labels are the joint kinds' (R: x, y; P: dir, line); angle columns the pose's."""
+    mech = load("rrrp.yaml")
+    kcm = compile_kcm(mech)
+    assert [kcm.row_label(i) for i in range(kcm.c)] == ["x", "y"] * 3 + ["dir", "line"]
+    assert kcm.pose.angle_mask == (True, False, False) * 3
+    assert [kcm.pose.is_angle(s) for s in kcm.pose.symbols] == list(kcm.pose.angle_mask)
+    assert kcm.pose.link_of("y_link2") == "link2"

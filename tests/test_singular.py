@@ -232,3 +232,33 @@ def test_pose_conditions_hold_at_the_witnesses():
                 other = 0 if rel.other is None else kcm.pose.theta(rel.other)
                 diff = float((kcm.pose.theta(rel.link) - other - rel.offset).subs(env))
                 assert abs(np.sin(diff)) < 1e-8, (c.id, rel)
+
+
+def test_factors_are_compared_up_to_sign_by_one_key():
+    """singular/factors.py: sign_key is the same for e and −e; tidy keeps each factor once
+    up to sign, with integer contents divided out."""
+    from kcm_cli.singular.factors import sign_key, tidy
+
+    a, b = sympy.symbols("a b", positive=True)
+    assert sign_key(a - b) == sign_key(b - a) != sign_key(a + b)
+    assert tidy([2 * a - 2 * b, b - a, a + b]) == [a - b, a + b]
+
+
+def test_conditions_are_built_by_keyword_and_carry_structure():
+    """A Condition refuses positional arguments; its compact line and pose conditions are
+    the texts of its structured parts."""
+    from kcm_cli.singular.conditions import (AngleRelation, Compact, Condition, SignedSum,
+                                             SlideAtExtreme)
+
+    d0, l1 = sympy.symbols("d0 l1", positive=True)
+    x = sympy.Symbol("x_link1", real=True)
+    with pytest.raises(TypeError):
+        Condition("c", 1, 1, Compact(()))
+    c = Condition(id="c", corank=1, codimension=1,
+                  compact_form=Compact((SignedSum((d0, l1 - d0)),)),
+                  pose_relations=(AngleRelation("link1", None, sympy.pi / 2, 1),
+                                  SlideAtExtreme("J3", ("J1", "J2"), x)))
+    assert c.compact == "d0 ± (-d0 + l1) = 0"
+    assert c.pose_conditions == (
+        "theta_link1 = pi/2 + n1*pi",
+        "x_link1 = 0   (J3 at its extreme: J1 and J2 face each other across the slide)")
