@@ -195,7 +195,7 @@ def test_groebner_elimination_of_the_reduced_system_agrees(name):
     """A second derivation by a different road: lex Gröbner elimination of the reduced
     singular system gives exactly the factors statics found (kept and dropped)."""
     from kcm_cli.singular.crosscheck import agrees, eliminate
-    from kcm_cli.kinematics.kcm import reduce_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
 
     mech = load(name)
     e = eliminate(reduce_kcm(compile_kcm(mech)), timeout=60)
@@ -208,9 +208,7 @@ def test_groebner_elimination_of_the_reduced_system_agrees(name):
 
 def test_pose_conditions_hold_at_the_witnesses():
     """Eqs. 13 and 18 checked numerically: at each loop's witness configuration the link
-    angles satisfy the printed relations mod π, and the slides sit at their extremes."""
-    import re
-
+    angles satisfy the reported relations mod π, and the slides sit at their extremes."""
     from kcm_cli.singular.statics import loop_statics
     from kcm_cli.singular.supports import supports, walk_loop
 
@@ -227,12 +225,40 @@ def test_pose_conditions_hold_at_the_witnesses():
             env = {**{p.symbol: v for p, v in zip(mech.parameters, w.design.values())},
                    **{s: w.pose[s.name] for s in kcm.pose.symbols}}
             ls = loop_statics(mech, walks[c.id], kcm.pose)
-            for _, e in ls.positions:
-                assert abs(float(e.subs(env))) < 1e-8, (c.id, e)
+            assert c.pose_relations == ls.relations + ls.positions
+            for p in ls.positions:
+                assert abs(float(p.expr.subs(env))) < 1e-8, (c.id, p)
             for rel in ls.relations:
-                lhs, rhs = rel.split(" = ")
-                rhs = re.sub(r" \+ n\d+\*pi$", "", rhs)
-                names = {s.name: s for s in list(kcm.pose.symbols) + list(mech.design_symbols)}
-                diff = float(sympy.sympify(lhs, locals=names).subs(env)
-                             - sympy.sympify(rhs, locals=names).subs(env))
+                other = 0 if rel.other is None else kcm.pose.theta(rel.other)
+                diff = float((kcm.pose.theta(rel.link) - other - rel.offset).subs(env))
                 assert abs(np.sin(diff)) < 1e-8, (c.id, rel)
+
+
+def test_factors_are_compared_up_to_sign_by_one_key():
+    """singular/factors.py: sign_key is the same for e and −e; tidy keeps each factor once
+    up to sign, with integer contents divided out."""
+    from kcm_cli.singular.factors import sign_key, tidy
+
+    a, b = sympy.symbols("a b", positive=True)
+    assert sign_key(a - b) == sign_key(b - a) != sign_key(a + b)
+    assert tidy([2 * a - 2 * b, b - a, a + b]) == [a - b, a + b]
+
+
+def test_conditions_are_built_by_keyword_and_carry_structure():
+    """A Condition refuses positional arguments; its compact line and pose conditions are
+    the texts of its structured parts."""
+    from kcm_cli.singular.conditions import (AngleRelation, Compact, Condition, SignedSum,
+                                             SlideAtExtreme)
+
+    d0, l1 = sympy.symbols("d0 l1", positive=True)
+    x = sympy.Symbol("x_link1", real=True)
+    with pytest.raises(TypeError):
+        Condition("c", 1, 1, Compact(()))
+    c = Condition(id="c", corank=1, codimension=1,
+                  compact_form=Compact((SignedSum((d0, l1 - d0)),)),
+                  pose_relations=(AngleRelation("link1", None, sympy.pi / 2, 1),
+                                  SlideAtExtreme("J3", ("J1", "J2"), x)))
+    assert c.compact == "d0 ± (-d0 + l1) = 0"
+    assert c.pose_conditions == (
+        "theta_link1 = pi/2 + n1*pi",
+        "x_link1 = 0   (J3 at its extreme: J1 and J2 face each other across the slide)")

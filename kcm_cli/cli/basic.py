@@ -83,7 +83,8 @@ def jacobian_cmd(file, reduced, at, overrides, fmt, simplify):
     design = parse_assignments(overrides, "--set") if overrides else None
     if design and values is None:
         raise click.UsageError("--set only applies together with --at")
-    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
 
     mech = load_or_exit(file)
     kcm = compile_kcm(mech)
@@ -170,7 +171,8 @@ def analyze_cmd(file, fmt, deadline, simplify):
 def _stages(mech, stages, deadline, simplify: bool, show) -> None:
     """Run the stages in pipeline order into `stages`, showing each as it finishes."""
     from kcm_cli.kinematics.graph import build_graph
-    from kcm_cli.kinematics.kcm import compile_kcm, reduce_kcm
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.kinematics.reduction import reduce_kcm
     from kcm_cli.singular.analyse import analyse
 
     show = show or (lambda *args, **kwargs: None)
