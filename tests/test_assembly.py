@@ -12,8 +12,9 @@ import pytest
 
 from kcm_cli import cli
 from kcm_cli.deadline import Deadline
-from kcm_cli.numeric.assembly import (AssemblyError, angle_mask, assemble, pose_difference,
-                                      singular_point)
+from kcm_cli.numeric.assembly import AssemblyError, assemble
+from kcm_cli.numeric.poses import angle_mask, pose_difference
+from kcm_cli.numeric.refine import singular_point
 from kcm_cli.numeric.cspace import NotOneDof, trace_cspace
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism
@@ -306,7 +307,7 @@ def test_trace_stops_at_the_deadline(fourbar):
 
 
 def test_curves_meet_as_brute_force(fourbar):
-    from kcm_cli.numeric.assembly import pose_scale
+    from kcm_cli.numeric.poses import pose_scale
     from kcm_cli.numeric.cspace import _meeting_pairs
 
     cs = trace_cspace(fourbar, {"l1": 1.9})  # two circuits, 0.93 apart (scaled)

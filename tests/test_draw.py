@@ -130,7 +130,9 @@ def test_3rpr_loop_witness_picture(tmp_path):
     mech = load_mechanism(str(MECH / "3rpr.yaml"))
     kcm_ = compile_kcm(mech)
     num = NumericKCM(kcm_)
-    from kcm_cli.numeric.assembly import singular_point, solve_all, angle_mask
+    from kcm_cli.numeric.assembly import solve_all
+    from kcm_cli.numeric.poses import angle_mask
+    from kcm_cli.numeric.refine import singular_point
 
     # Design on d1 + d4 − b1 + d2 + d5 + a1 = 0 (one of Eq. 19's factors), then a singular
     # configuration by refinement from the collinear guess.

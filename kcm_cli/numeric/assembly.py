@@ -1,72 +1,43 @@
-"""Numbers on the C-space: assembling a design and tracing its configuration curve.
+"""Assembly modes of a design: the solutions of F(u; δ) = 0 (Eq. 7) with some pose
+parameters (the inputs) held fixed, each with the rank of JF there (Eq. 8).
 
-Pipeline stage "numeric designs" (part 3): `NumericKCM` + a design δ →
-
-- `assemble`: the assembly modes, solutions of F(u; δ) = 0 (Eq. 7) with some pose parameters
-  (the inputs) held fixed, each with the rank of JF there (Eq. 8);
-- `trace_cspace`: for a 1-dof mechanism, the curves that make up C_δ, traced by
-  pseudo-arclength continuation, and their connected components;
-- `singular_point`: a configuration where JF drops rank, refined from a nearby guess.
-
-Everything is deterministic: random starts come from `numpy.random.default_rng(seed)`, and
-the work budget of a trace counts Newton iterations, not seconds. Every long loop also stops
-at the command's `Deadline` when given one; the results then say they are incomplete.
-The translations enter F linearly for fixed angles (Eqs. 4, 10), so every random start first
-gets its translations by linear least squares: starts are then on-scale, and Newton from them
-converges in a few steps.
+Everything is deterministic: random starts come from `numpy.random.default_rng(seed)`.
+Every long loop stops at the command's `Deadline` (through `Work`); the result then says it
+is incomplete. The translations enter F linearly for fixed angles (Eqs. 4, 10), so every
+random start first gets its translations by linear least squares: starts are then
+on-scale, and Newton from them converges in a few steps.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from kcm_cli.deadline import Deadline, OutOfTime
 from kcm_cli.io.design import design_problems
+from kcm_cli.io.model import JointType
+from kcm_cli.numeric import rank as ranks
 from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.numeric.poses import (angle_mask, dedupe, pose_dict, pose_difference, pose_scale,
+                                   reach, residual, solve_tolerance, wrap, wrap_pose)
+from kcm_cli.numeric.refine import singular_point
+from kcm_cli.numeric.solve import solve_pose
+from kcm_cli.numeric.work import Work
 
-TWO_PI = 2.0 * math.pi
-
-class Work:
-    """What a numeric search may still spend: the command's `Deadline` and a
-    number of Newton iterations (deterministic: a file stops at the same place on every
-    machine). Loops ask `stop()`; `stopped` then says the result is incomplete."""
-
-    def __init__(self, deadline: Optional[Deadline] = None, iterations: Optional[float] = None):
-        self.deadline = deadline
-        self.iterations = iterations
-        self.used = 0
-        self.stopped = False  # some loop stopped early: the result is incomplete
-        self.out_of_time = False  # ... because the deadline passed
-
-    def spend(self, n: int = 1) -> None:
-        self.used += n
-
-    def exhausted(self, limit: Optional[float] = None) -> bool:
-        """Over the deadline, the iteration budget, or `limit` iterations (a phase's share)."""
-        if self.deadline is not None and self.deadline.expired():
-            self.out_of_time = True
-            return True
-        cap = self.iterations if limit is None else limit
-        return cap is not None and self.used >= cap
-
-    def stop(self, limit: Optional[float] = None) -> bool:
-        """`exhausted`, and remember that something was left undone."""
-        if self.exhausted(limit):
-            self.stopped = True
-            return True
-        return False
+# Newton converges only to ~√ε of a singular (double) solution: below this σ_min/σ_max a
+# solution is refined as a singular point, so that its rank is read right.
+NEAR_SINGULAR = 1e-5
 
 
 class AssemblyError(ValueError):
     """The request cannot be met (unknown input name, no assembly, wrong number of inputs)."""
 
 
-
 # ---------------------------------------------------------------------------------------
 # Designs that cannot be evaluated, mechanisms with nothing to compute
+
 
 def nothing_to_compute(num: NumericKCM, what: str) -> Optional[str]:
     """A reason when the KCM has no pose parameter at all (only the base): nothing to
@@ -77,109 +48,7 @@ def nothing_to_compute(num: NumericKCM, what: str) -> Optional[str]:
 
 
 # ---------------------------------------------------------------------------------------
-# Small helpers on pose vectors
-
-
-def angle_mask(num: NumericKCM) -> np.ndarray:
-    """True for the θ columns of the KCM (periodic, 2π)."""
-    return np.array([s.name.startswith("theta_") for s in num.pose], dtype=bool)
-
-
-def wrap(a):
-    """Angles to (−π, π]."""
-    a = np.asarray(a, dtype=float)
-    out = np.mod(a + math.pi, TWO_PI) - math.pi
-    out = np.where(out <= -math.pi, out + TWO_PI, out)
-    # Values already in range stay bit-for-bit as given (held inputs print as typed).
-    return np.where((a > -math.pi) & (a <= math.pi), a, out)
-
-
-def wrap_pose(u: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    u = np.array(u, dtype=float)
-    u[..., mask] = wrap(u[..., mask])
-    return u
-
-
-def pose_difference(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """a − b with the angle components taken modulo 2π (shortest way round)."""
-    d = np.asarray(a, float) - np.asarray(b, float)
-    d[..., mask] = wrap(d[..., mask])
-    return d
-
-
-def length_scale(num: NumericKCM, delta: Sequence[float]) -> float:
-    """A characteristic length of the design: the median size of its non-angle parameters."""
-    mech = num.kcm.mechanism
-    sizes = [abs(float(v)) for p, v in zip(mech.parameters, delta) if not p.angle and v != 0]
-    return float(np.median(sizes)) if sizes else 1.0
-
-
-def reach(num: NumericKCM, delta: Sequence[float]) -> float:
-    """An upper bound on how far any link frame can be from the base: Σ |lengths|."""
-    mech = num.kcm.mechanism
-    total = sum(abs(float(v)) for p, v in zip(mech.parameters, delta) if not p.angle)
-    return max(total, 1.0)
-
-
-def pose_dict(num: NumericKCM, u: Sequence[float]) -> Dict[str, float]:
-    mask = angle_mask(num)
-    w = wrap_pose(np.asarray(u, float), mask)
-    return {s.name: float(x) for s, x in zip(num.pose, w)}
-
-
-def _residual(num: NumericKCM, u, delta) -> float:
-    r = num.F(u, delta)
-    return float(np.max(np.abs(r))) if r.size else 0.0
-
-
-# ---------------------------------------------------------------------------------------
-# Newton with fixed inputs
-
-
-def newton(num: NumericKCM, u0: np.ndarray, delta: np.ndarray, free: np.ndarray,
-           tol: float = 1e-12, maxit: int = 60, work: Optional[Work] = None
-           ) -> Tuple[np.ndarray, float, bool]:
-    """Solve F(u) = 0 for the columns `free` (a boolean mask), the others held fixed.
-
-    Minimum-norm Gauss–Newton steps (lstsq), with backtracking on |F|: this is Newton for a
-    square system and converges quadratically to a nearby point of F = 0 when there are more
-    free unknowns than equations. Each iteration is charged to `work`; an exhausted `work`
-    ends the iteration (not converged).
-    """
-    u = np.array(u0, dtype=float)
-    r = num.F(u, delta)
-    nr = float(np.linalg.norm(r))
-    slow = 0
-    for _ in range(maxit):
-        if np.max(np.abs(r), initial=0.0) <= tol:
-            return u, float(np.max(np.abs(r), initial=0.0)), True
-        if work is not None:
-            if work.stop():
-                break
-            work.spend()
-        J = num.J(u, delta)[:, free]
-        step = np.linalg.lstsq(J, r, rcond=None)[0]
-        t = 1.0
-        while True:
-            trial = u.copy()
-            trial[free] -= t * step
-            rt = num.F(trial, delta)
-            nt = float(np.linalg.norm(rt))
-            if nt < (1.0 - 0.25 * t) * nr or t < 1e-3:
-                break
-            t *= 0.5
-        if not np.all(np.isfinite(rt)):
-            break
-        if nt >= nr and t < 1e-3:
-            break  # stuck on a local minimum of |F|: no real solution near this start
-        # Near a real solution Newton converges quadratically; three slow steps in a row
-        # mean a local minimum of |F| that is not a solution.
-        slow = slow + 1 if nt > 0.8 * nr else 0
-        u, r, nr = trial, rt, nt
-        if slow >= 3:
-            break
-    res = float(np.max(np.abs(r), initial=0.0))
-    return u, res, res <= tol
+# Starts
 
 
 def _linear_translations(num: NumericKCM, u: np.ndarray, delta: np.ndarray,
@@ -214,10 +83,6 @@ def random_starts(num: NumericKCM, delta: np.ndarray, fixed: Dict[int, float], n
     return starts
 
 
-def solve_tolerance(num: NumericKCM, delta) -> float:
-    return 1e-12 * max(1.0, length_scale(num, delta))
-
-
 # ---------------------------------------------------------------------------------------
 # Assembly modes
 
@@ -231,13 +96,11 @@ class AssemblyMode:
     rank: int  # numerical rank of JF (c × p) there
     sigma_min: float  # smallest singular value of JF relative to the largest
 
-    @property
-    def vector(self) -> np.ndarray:
-        return np.array(list(self.pose.values()))
-
 
 @dataclass(frozen=True)
 class Assembly:
+    """The assembly modes of one design with its inputs held (`kcm assemble`)."""
+
     mechanism: str
     design: Dict[str, float]
     inputs: Dict[str, float]  # the pose parameters held fixed, and their values
@@ -248,26 +111,6 @@ class Assembly:
     starts: int
     notes: Tuple[str, ...] = ()
     complete: bool = True  # False when the deadline stopped the search early
-
-    @property
-    def full_rank(self) -> int:
-        return self.rows
-
-
-def dedupe(points: Sequence[np.ndarray], mask: np.ndarray, scale: np.ndarray,
-           tol: float = 1e-6) -> List[np.ndarray]:
-    """Distinct points modulo 2π on the angles, compared in scaled coordinates."""
-    out: List[np.ndarray] = []
-    for u in points:
-        if all(np.max(np.abs(pose_difference(u, v, mask) / scale)) > tol for v in out):
-            out.append(u)
-    return out
-
-
-def pose_scale(num: NumericKCM, delta) -> np.ndarray:
-    """Per-column scale: 1 rad for angles, the design's length scale for translations."""
-    L = length_scale(num, delta)
-    return np.where(angle_mask(num), 1.0, L)
 
 
 def solve_all(num: NumericKCM, delta: np.ndarray, fixed: Dict[int, float], starts: int = 48,
@@ -292,11 +135,10 @@ def solve_all(num: NumericKCM, delta: np.ndarray, fixed: Dict[int, float], start
         # and Newton returns on them before it asks the budget.
         if work is not None and k >= len(firsts) and work.stop():
             break
-        u, res, ok = newton(num, u0, delta, free, tol=tol, work=work)
+        u, res, ok = solve_pose(num, u0, delta, free, tol=tol, work=work)
         if ok:
-            if num.relative_sigma_min(u, delta) < 1e-5:
-                # Newton converges only to ~√ε of a singular (double) solution: refine it
-                # as a singular point, so its rank is read right and its copies merge.
+            if num.relative_sigma_min(u, delta) < NEAR_SINGULAR:
+                # Refined, its copies merge too.
                 v = singular_point(num, u, delta, free=free, work=work)
                 if v is not None and np.max(np.abs(pose_difference(v, u, mask))) < 1e-4:
                     u = v
@@ -305,67 +147,80 @@ def solve_all(num: NumericKCM, delta: np.ndarray, fixed: Dict[int, float], start
     return sorted(sols, key=lambda u: tuple(np.round(u, 9)))
 
 
-def default_inputs(num: NumericKCM, delta: np.ndarray, seed: int = 0,
-                   starts: int = 24, work: Optional[Work] = None) -> Tuple[Dict[str, float], int]:
-    """Choose inputs (pose parameters to hold) and values at which the design assembles.
+def choose_inputs(num: NumericKCM, delta: np.ndarray, seed: int = 0, starts: int = 24,
+                  work: Optional[Work] = None
+                  ) -> Tuple[Dict[str, float], int, List[np.ndarray]]:
+    """Inputs (pose parameters to hold) and values at which the design assembles.
 
-    Returns ({name: value}, dof). The θ of links jointed to the base by an R joint (cranks)
-    are preferred, then the other angles, then translations; a parameter is taken when the
-    remaining columns of JF keep its rank at a configuration found with nothing held.
+    Returns ({name: value}, dof, configurations found there). The θ of links jointed to
+    the base by an R joint (cranks) are preferred, then the other angles, then
+    translations; a parameter is taken when the remaining columns of JF keep its rank at
+    the most regular configuration found with nothing held. The values are rounded to two
+    decimals when the design still assembles there.
     """
-    values, dof, _ = _default_inputs(num, delta, seed, starts, work)
-    return values, dof
-
-
-def _default_inputs(num, delta, seed=0, starts=24, work=None):
-    """`default_inputs`, and the configuration it found (a start for the held solve)."""
     sols = solve_all(num, delta, {}, starts=starts, seed=seed, work=work)
     if not sols:
-        if work is not None and work.stopped:
-            raise OutOfTime("assembly", "the time budget ran out before the design was assembled "
-                            "(no solution of F = 0 found yet)")
-        over = (f" (c = {num.c} equations > p = {num.p} pose parameters: over-constrained, "
-                "it assembles only for special designs)") if num.c > num.p else ""
-        raise AssemblyError("the design does not assemble: no real solution of F = 0 found "
-                            f"from {starts} starts{over}")
+        raise _unassembled(num, starts, work)
     # The most regular configuration found, so that the choice of inputs is generic.
     u = max(sols, key=lambda v: (num.relative_sigma_min(v, delta), -len(sols)))
     J = num.J(u, delta)
-    rank = np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, np.linalg.norm(J, 2)))
+    s = ranks.singular_values(J)
+    rank = ranks.rank_of(s)
     dof = num.p - rank
-    mech = num.kcm.mechanism
-    names = [s.name for s in num.pose]
-    cranks = []
-    for j in mech.joints:
-        if j.type.value == "R" and mech.base in j.links:
-            other = j.other(mech.base)
-            cranks.append(f"theta_{other}")
-    order = [n for n in cranks if n in names]
-    order += [n for n in names if n.startswith("theta_") and n not in order]
-    order += [n for n in names if n not in order]
-    chosen: List[int] = []
-    keep = list(range(num.p))
-    for n in order:
-        if len(chosen) == dof:
-            break
-        i = names.index(n)
-        rest = [k for k in keep if k != i]
-        sub = J[:, rest]
-        if np.linalg.matrix_rank(sub, tol=1e-9 * max(1.0, np.linalg.norm(J, 2))) == rank:
-            chosen.append(i)
-            keep = rest
-    values = {}
-    for i in sorted(chosen):
-        values[names[i]] = float(wrap(u[i])) if names[i].startswith("theta_") else float(u[i])
+    names = [sym.name for sym in num.pose]
+    mask = angle_mask(num)
+    chosen = _held_columns(J, rank, dof, _input_order(num), names,
+                           float(s[0]) if len(s) else 0.0)
+    values = {names[i]: float(wrap(u[i])) if mask[i] else float(u[i]) for i in sorted(chosen)}
     # Round to readable values when the design still assembles there (from u first: a
     # mechanism with many links is rarely assembled from random starts).
     rounded = {k: round(v, 2) for k, v in values.items()}
     idx = {names.index(k): v for k, v in rounded.items()}
     near = solve_all(num, delta, idx, starts=8, seed=seed, work=work, extra=[u])
     if near:
-        values = rounded
-        return values, dof, near
+        return rounded, dof, near
     return values, dof, [u]
+
+
+def _unassembled(num: NumericKCM, starts: int, work: Optional[Work]) -> Exception:
+    """Why no configuration was found: out of time, or no real solution of F = 0."""
+    if work is not None and work.stopped:
+        return OutOfTime("assembly", "the time budget ran out before the design was assembled "
+                         "(no solution of F = 0 found yet)")
+    over = (f" (c = {num.c} equations > p = {num.p} pose parameters: over-constrained, "
+            "it assembles only for special designs)") if num.c > num.p else ""
+    return AssemblyError("the design does not assemble: no real solution of F = 0 found "
+                         f"from {starts} starts{over}")
+
+
+def _input_order(num: NumericKCM) -> List[str]:
+    """Pose names in the order they are tried as inputs: the θ of cranks (links jointed to
+    the base by an R joint), the other angles, then the translations."""
+    mech, pose = num.kcm.mechanism, num.kcm.pose
+    names = list(pose.names)
+    cranks = [pose.theta(j.other(mech.base)).name for j in mech.joints
+              if j.type is JointType.R and mech.base in j.links]
+    order = [n for n in cranks if n in names]
+    order += [n for n, a in zip(names, pose.angle_mask) if a and n not in order]
+    order += [n for n in names if n not in order]
+    return order
+
+
+def _held_columns(J: np.ndarray, rank: int, dof: int, order: Sequence[str],
+                  names: Sequence[str], scale: float) -> List[int]:
+    """`dof` columns of J, tried in `order`, whose removal keeps the rank of J (ranked at
+    the scale of the whole J): held, they leave the rest of the configuration isolated."""
+    chosen: List[int] = []
+    keep = list(range(len(names)))
+    for n in order:
+        if len(chosen) == dof:
+            break
+        i = names.index(n)
+        rest = [k for k in keep if k != i]
+        if ranks.rank(J[:, rest], scale=scale) == rank:
+            chosen.append(i)
+            keep = rest
+    return chosen
 
 
 def assemble(num: NumericKCM, design: Optional[Dict] = None,
@@ -374,16 +229,19 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
     """Assembly modes of the design (file values overridden by `design`).
 
     `inputs` maps pose parameter names to the values held fixed; by default the inputs are
-    chosen by `default_inputs`. Solutions are found by Newton from `starts` seeded random
+    chosen by `choose_inputs`. Solutions are found by Newton from `starts` seeded random
     starts, deduplicated modulo 2π on the angles, and sorted. Past the
     `deadline` no new start is tried: the result has `complete=False` (or `OutOfTime` is
     raised when nothing at all was found).
 
-    >>> from kcm_cli.loader import load_mechanism                      # doctest: +SKIP
-    >>> from kcm_cli.kcm import compile_kcm                            # doctest: +SKIP
-    >>> num = NumericKCM(compile_kcm(load_mechanism("mechanisms/fourbar.yaml")))  # +SKIP
-    >>> len(assemble(num, inputs={"theta_link1": 0.3}).modes)          # doctest: +SKIP
-    2
+    >>> from pathlib import Path
+    >>> import kcm_cli
+    >>> from kcm_cli.io.loader import load_mechanism
+    >>> from kcm_cli.kinematics.kcm import compile_kcm
+    >>> path = Path(kcm_cli.__file__).parents[1] / "mechanisms" / "fourbar.yaml"
+    >>> a = assemble(NumericKCM(compile_kcm(load_mechanism(path))), inputs={"theta_crank": 0.3})
+    >>> len(a.modes), [m.rank for m in a.modes]
+    (2, [8, 8])
     """
     delta = num.design_vector(design)
     why = nothing_to_compute(num, "assemble")
@@ -397,7 +255,7 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
     notes: List[str] = []
     found: List[np.ndarray] = []
     if inputs is None:
-        inputs, dof, found = _default_inputs(num, delta, seed=seed, work=work)
+        inputs, dof, found = choose_inputs(num, delta, seed=seed, work=work)
     else:
         unknown = sorted(set(inputs) - set(names))
         if unknown:
@@ -411,7 +269,7 @@ def assemble(num: NumericKCM, design: Optional[Dict] = None,
                      "missing")
     modes = []
     for u in sols:
-        modes.append(AssemblyMode(pose_dict(num, u), _residual(num, u, delta),
+        modes.append(AssemblyMode(pose_dict(num, u), residual(num, u, delta),
                                   num.rank(u, delta), num.relative_sigma_min(u, delta)))
     if dof is None:
         dof = _dof(num, delta, sols)
@@ -429,49 +287,3 @@ def _dof(num, delta, sols) -> Optional[int]:
     if not sols:
         return None
     return int(max(num.p - num.rank(u, delta) for u in sols[:1]))
-
-
-# ---------------------------------------------------------------------------------------
-# Singular configurations
-
-
-def singular_point(num: NumericKCM, u0: np.ndarray, delta: np.ndarray,
-                   tol: float = 1e-10, free: Optional[np.ndarray] = None,
-                   work: Optional[Work] = None) -> Optional[np.ndarray]:
-    """A configuration near u0 with F = 0 and λᵀJF = 0 for some unit λ (a self-stress).
-
-    Least squares on (u, λ) for F(u) = 0, JF(u)ᵀλ = 0, λ·λ0 = 1 (λ0 the left singular vector
-    of the smallest singular value at u0), moving only the `free` columns (default all);
-    None when that does not converge to a solution.
-    """
-    from scipy.optimize import least_squares
-
-    J0 = num.J(u0, delta)
-    U, s, _ = np.linalg.svd(J0)
-    lam0 = U[:, -1]
-    scale = pose_scale(num, delta)
-    c, p = num.c, num.p
-    free = np.ones(p, dtype=bool) if free is None else np.asarray(free, bool)
-    base = np.array(u0, dtype=float)
-    nf = int(free.sum())
-
-    def fun(z):
-        u = base.copy()
-        u[free] = z[:nf] * scale[free]
-        lam = z[nf:]
-        J = num.J(u, delta)
-        return np.concatenate([num.F(u, delta), (J.T @ lam) * scale, [lam @ lam0 - 1.0]])
-
-    z0 = np.concatenate([base[free] / scale[free], lam0])
-    sol = least_squares(fun, z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                        max_nfev=200 * (c + p))
-    if work is not None:
-        work.spend(int(sol.nfev))  # one JF each, like a Newton iteration
-    u = base.copy()
-    u[free] = sol.x[:nf] * scale[free]
-    u, res, ok = newton(num, u, delta, free, tol=solve_tolerance(num, delta), work=work)
-    if not ok or res > tol:
-        return None
-    if num.relative_sigma_min(u, delta) > 1e-7:
-        return None
-    return wrap_pose(u, angle_mask(num))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -19,10 +19,12 @@ from kcm_cli.deadline import Deadline
 from kcm_cli.io.design import design_problems
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
-from kcm_cli.numeric.assembly import (TWO_PI, AssemblyError, Work, angle_mask, dedupe, newton,
-                                      pose_difference, pose_dict, pose_scale, singular_point,
-                                      solve_all, solve_tolerance, _residual)
+from kcm_cli.numeric.assembly import AssemblyError, solve_all
+from kcm_cli.numeric.continuation import Curve, trace_curve
 from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.numeric.poses import TWO_PI, angle_mask, dedupe, pose_dict, pose_difference, pose_scale
+from kcm_cli.numeric.refine import singular_point
+from kcm_cli.numeric.work import Work
 
 # Newton iterations × p² a C-space trace may spend (p = number of pose parameters): a
 # four-bar (p = 9, needs ~4000) may do ~74000; three chained four-bars (p = 21, needs
@@ -38,20 +40,11 @@ def trace_work(num: NumericKCM) -> float:
 
 
 @dataclass(frozen=True)
-class Curve:
-    """A traced piece of C_δ: points on F = 0, angles continuous along the curve."""
-
-    points: np.ndarray  # (n, p), KCM column order
-    closed: bool
-    sigma: np.ndarray  # relative σ_min of JF at each point
-    residual: float  # max |F| over the points
-
-
-@dataclass(frozen=True)
 class CSpace:
     """The traced C-space of a 1-dof design: curves, grouped into connected components."""
 
-    names: Tuple[str, ...]
+    names: Tuple[str, ...]  # the pose parameters, KCM column order
+    angles: Tuple[bool, ...]  # which of them are angles (the KCM's Pose.angle_mask)
     design: Dict[str, float]
     curves: Tuple[Curve, ...]
     components: Tuple[Tuple[int, ...], ...]  # indices into curves
@@ -59,6 +52,10 @@ class CSpace:
     step: float = 0.05
     notes: Tuple[str, ...] = field(default=())
     complete: bool = True  # False when the work budget or the deadline cut the trace short
+
+    def is_angle(self, name: str) -> bool:
+        """Whether the pose parameter `name` is an angle (periodic, 2π)."""
+        return bool(self.angles[self.names.index(name)])
 
     @property
     def n_components(self) -> int:
@@ -71,69 +68,6 @@ class CSpace:
 
 class NotOneDof(AssemblyError):
     pass
-
-
-def _tangent(Jv: np.ndarray, prev: Optional[np.ndarray]) -> np.ndarray:
-    """The unit null vector of the c × p Jacobian (p = c + 1), oriented along `prev`."""
-    _, _, Vt = np.linalg.svd(Jv)
-    t = Vt[-1]
-    if prev is not None and t @ prev < 0:
-        t = -t
-    return t
-
-
-def trace_curve(num: NumericKCM, u0: np.ndarray, delta: np.ndarray, step: float = 0.05,
-                max_points: int = 20000, direction: float = 1.0,
-                work: Optional[Work] = None) -> Curve:
-    """Pseudo-arclength continuation of C_δ from u0 (on F = 0) until the curve closes.
-
-    Works in scaled coordinates v = u / s (s = 1 rad for angles, the design's length scale
-    for translations), predictor along the tangent (the null vector of JF), corrector by
-    minimum-norm Newton; the step halves when the corrector fails or turns too sharply.
-    Stops, open, when `work` runs out.
-    """
-    scale = pose_scale(num, delta)
-    mask = angle_mask(num)
-    tol = solve_tolerance(num, delta)
-    free = np.ones(num.p, dtype=bool)
-
-    def Jv(u):
-        return num.J(u, delta) * scale
-
-    start = np.array(u0, dtype=float)
-    u = start.copy()
-    t = direction * _tangent(Jv(u), None)
-    pts = [u.copy()]
-    sig = [num.relative_sigma_min(u, delta)]
-    h, h_min, h_max = step, step * 1e-4, step
-    travelled = 0.0
-    closed = False
-    while len(pts) < max_points:
-        if work is not None and work.stop():
-            break
-        pred = u + h * t * scale
-        cand, res, ok = newton(num, pred, delta, free, tol=tol, maxit=12, work=work)
-        if ok:
-            moved = np.linalg.norm((cand - u) / scale)
-            off = np.linalg.norm((cand - pred) / scale)
-            t_new = _tangent(Jv(cand), t)
-            if off < 0.5 * h and t_new @ t > 0.9 and moved > 0.2 * h:
-                u, t = cand, t_new
-                pts.append(u.copy())
-                sig.append(num.relative_sigma_min(u, delta))
-                travelled += moved
-                back = np.linalg.norm(pose_difference(u, start, mask) / scale)
-                if travelled > 3 * h_max and back < 0.75 * h_max:
-                    closed = True
-                    break
-                h = min(h * 1.5, h_max)
-                continue
-        h *= 0.5
-        if h < h_min:
-            break
-    P = np.array(pts)
-    res = max(_residual(num, x, delta) for x in P)
-    return Curve(P, closed, np.array(sig), res)
 
 
 def _near(points: np.ndarray, q: np.ndarray, mask, scale, tol) -> bool:
@@ -255,6 +189,27 @@ def trace_cspace(num: NumericKCM, design: Optional[Dict] = None, step: float = 0
     if work.stopped:
         cut.append("seeding stopped early (components may be missing)")
     work.stopped = False  # each phase says for itself what it left undone
+    curves = _trace_seeds(num, delta, seeds, step, work)
+    if work.stopped:
+        cut.append(f"tracing stopped after {len(curves)} curve(s) (curves may be "
+                   "unfinished, components missing)")
+    work.stopped = False
+    pairs = _meeting_pairs([c.points for c in curves], mask, scale, 1.2 * step)
+    components = connected(len(curves), pairs)
+    sing = _singular_points(num, delta, curves, work=work) if singular else ()
+    if work.stopped:
+        cut.append("not every singular point candidate was refined")
+    notes = (_budget_note(work, num.p, cut),) if cut else ()
+    design_out = {p.name: float(v) for p, v in zip(num.kcm.mechanism.parameters, delta)}
+    return CSpace(tuple(s.name for s in num.pose), tuple(num.kcm.pose.angle_mask), design_out,
+                  tuple(curves), components, sing, step, notes, not cut)
+
+
+def _trace_seeds(num: NumericKCM, delta: np.ndarray, seeds: Sequence[np.ndarray], step: float,
+                 work: Work) -> List[Curve]:
+    """A curve through every seed that no curve traced before passes within a step of."""
+    mask = angle_mask(num)
+    scale = pose_scale(num, delta)
     curves: List[Curve] = []
     allpts = np.zeros((0, num.p))
     for s in seeds:
@@ -272,33 +227,28 @@ def trace_cspace(num: NumericKCM, design: Optional[Dict] = None, step: float = 0
                       max(c.residual, back.residual))
         curves.append(c)
         allpts = np.vstack([allpts, c.points])
-    # Union-find over curves that meet.
-    parent = list(range(len(curves)))
+    return curves
 
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
 
-    if work.stopped:
-        cut.append(f"tracing stopped after {len(curves)} curve(s) (curves may be "
-                   "unfinished, components missing)")
-    work.stopped = False
-    for i, j in sorted(_meeting_pairs([c.points for c in curves], mask, scale, 1.2 * step)):
-        if find(i) != find(j):
-            parent[find(j)] = find(i)
+def connected(n: int, pairs: Iterable[Tuple[int, int]]) -> Tuple[Tuple[int, ...], ...]:
+    """The connected components of the graph on 0 … n−1 with edges `pairs`, each sorted,
+    in sorted order (scipy's connected components).
+
+    >>> connected(4, [(0, 2)])
+    ((0, 2), (1,), (3,))
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if n == 0:
+        return ()
+    edges = np.array(sorted(pairs), dtype=int).reshape(-1, 2)
+    graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
     groups: Dict[int, List[int]] = {}
-    for i in range(len(curves)):
-        groups.setdefault(find(i), []).append(i)
-    components = tuple(sorted(tuple(g) for g in groups.values()))
-    sing = _singular_points(num, delta, curves, work=work) if singular else ()
-    if work.stopped:
-        cut.append("not every singular point candidate was refined")
-    notes = (_budget_note(work, num.p, cut),) if cut else ()
-    design_out = {p.name: float(v) for p, v in zip(num.kcm.mechanism.parameters, delta)}
-    return CSpace(tuple(s.name for s in num.pose), design_out, tuple(curves), components,
-                  sing, step, notes, not cut)
+    for i, label in enumerate(labels):
+        groups.setdefault(int(label), []).append(i)
+    return tuple(sorted(tuple(g) for g in groups.values()))
 
 
 def _budget_note(work: Work, p: int, cut: Sequence[str]) -> str:
@@ -393,10 +343,10 @@ def default_axes(cs: CSpace) -> Tuple[str, str]:
     for c in cs.curves:
         span = np.maximum(span, c.points.max(axis=0) - c.points.min(axis=0))
     names = list(cs.names)
-    moving = [i for i, n in enumerate(names) if n.startswith("theta_") and span[i] > 1e-6]
+    moving = [i for i, a in enumerate(cs.angles) if a and span[i] > 1e-6]
     order = moving[:1] + moving[-1:] if len(moving) >= 2 else moving
-    order += sorted((i for i, n in enumerate(names)
-                     if not n.startswith("theta_") and span[i] > 1e-6), key=lambda i: -span[i])
+    order += sorted((i for i, a in enumerate(cs.angles) if not a and span[i] > 1e-6),
+                    key=lambda i: -span[i])
     order += [i for i in range(len(names)) if i not in order]
     return names[order[0]], names[order[1]]
 

@@ -12,8 +12,8 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 import sympy
 
 from kcm_cli.kinematics.kcm import KCM, Reduction
-
-RTOL = 1e-9  # the rank rule of numeric.NumericKCM.rank: σ > RTOL · max(σ_max, 1)
+from kcm_cli.numeric import rank
+from kcm_cli.numeric.rank import RTOL
 
 
 @dataclass(frozen=True)
@@ -70,13 +70,9 @@ def _numbers(matrix: sympy.MatrixBase, sub: Dict) -> "list":
 
 
 def _svd(rows: Sequence[Sequence[float]], r: int, c: int):
-    import numpy as np
-
-    if r == 0 or c == 0:
-        return (), 0
-    s = np.linalg.svd(np.array(rows, dtype=float).reshape(r, c), compute_uv=False)
-    rank = int(np.sum(s > RTOL * max(float(s[0]), 1.0)))
-    return tuple(float(x) for x in s), rank
+    """The singular values of the r × c matrix `rows`, and its rank (`numeric.rank`)."""
+    s = rank.singular_values(rows) if r and c else ()
+    return tuple(float(x) for x in s), rank.rank_of(s)
 
 
 def _residual(kcm: KCM, sub: Dict) -> float:

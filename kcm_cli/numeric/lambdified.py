@@ -11,6 +11,7 @@ import numpy as np
 import sympy
 
 from kcm_cli.kinematics.kcm import KCM
+from kcm_cli.numeric import rank
 
 
 class NumericKCM:
@@ -51,23 +52,21 @@ class NumericKCM:
                           dtype=float).reshape(self.c, self.p)
 
     def singular_values(self, u, delta) -> np.ndarray:
-        return np.linalg.svd(self.J(u, delta), compute_uv=False)
+        """The singular values of JF at (u, δ), descending."""
+        return rank.singular_values(self.J(u, delta))
 
     def sigma_min(self, u, delta) -> float:
         """The smallest of the c singular values of JF (0 at a C-space singularity)."""
         if self.c == 0:  # no constraint at all (no joints): nothing can be singular
             return 1.0
-        s = self.singular_values(u, delta)
-        return float(s[-1]) if len(s) >= self.c else 0.0
+        return rank.sigma_min(self.singular_values(u, delta), self.c)
 
     def relative_sigma_min(self, u, delta) -> float:
+        """σ_min/σ_max of JF at (u, δ) (`numeric.rank.relative_sigma_min`)."""
         if self.c == 0:
             return 1.0
-        s = self.singular_values(u, delta)
-        if len(s) < self.c:
-            return 0.0
-        return float(s[-1] / max(s[0], 1e-300))
+        return rank.relative_sigma_min(self.singular_values(u, delta), self.c)
 
-    def rank(self, u, delta, rtol: float = 1e-9) -> int:
-        s = self.singular_values(u, delta)
-        return int(np.sum(s > rtol * max(s[0] if len(s) else 0.0, 1.0)))
+    def rank(self, u, delta) -> int:
+        """The rank of JF at (u, δ), by the one rank rule (`numeric.rank`)."""
+        return rank.rank_of(self.singular_values(u, delta))

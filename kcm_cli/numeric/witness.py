@@ -22,11 +22,13 @@ from kcm_cli.singular.analyse import unfinished
 from kcm_cli.singular.conditions import Analysis, Condition, Witness
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
 from kcm_cli.io.model import Mechanism
+from kcm_cli.numeric import rank as ranks
 from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.numeric.solve import gauss_newton
+from kcm_cli.numeric.work import Work
 from kcm_cli.io.printing import ordered_sstr
 
-SIGMA_TOL = 1e-9  # relative smallest singular value that counts as singular
-RES_TOL = 1e-10
+RES_TOL = 1e-10  # max |r| of the singular system at a witness
 
 
 class DesignMap:
@@ -130,8 +132,9 @@ def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequen
     dm = ss.dm
     scale = max(1.0, float(np.max(np.abs(dm.values)))) if len(dm.values) else 1.0
     found = []
+    work = Work(deadline)
     for t in range(tries):
-        if deadline is not None and deadline.expired() or len(found) >= keep:
+        if work.stop() or len(found) >= keep:
             break
         # Start near the file's design, wider as tries fail: witnesses a user recognises.
         w0 = dm.start(rng, spread=min(0.4, 0.05 * (1 + t)))
@@ -172,21 +175,12 @@ def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequen
 
 
 def newton(ss: SingularSystem, x, steps: int = 30):
-    """Gauss–Newton with minimum-norm steps: quadratic convergence onto the solution set
-    of an under- or well-determined system from a nearby point."""
-    r = ss.residual(x)
-    err = float(np.max(np.abs(r))) if r.size else 0.0
-    for _ in range(steps):
-        if err < 1e-14 or err > 1e3:
-            break
-        step = np.linalg.lstsq(ss.jacobian(x), r, rcond=None)[0]
-        x2 = x - step
-        r2 = ss.residual(x2)
-        e2 = float(np.max(np.abs(r2)))
-        if e2 >= err:
-            break
-        x, r, err = x2, r2, e2
-    return x, err
+    """Polish a least-squares solution of the singular system by Gauss–Newton ("decrease"
+    steps: minimum-norm, kept while max |r| falls): quadratic convergence onto the
+    solution set of an under- or well-determined system from a nearby point."""
+    s = gauss_newton(ss.residual, ss.jacobian, x, tol=1e-14, maxit=steps, rule="decrease",
+                     diverged=1e3)
+    return s.x, s.error
 
 
 def _loaded(lam, rows, kcm, tol=1e-7) -> bool:
@@ -198,12 +192,13 @@ def _loaded(lam, rows, kcm, tol=1e-7) -> bool:
 
 
 def make_witness(nk: NumericKCM, mech: Mechanism, u, delta, factor: Optional[str] = None) -> Witness:
+    """The witness found at (u, δ): its design and pose, max |F|, σ_min/σ_max of JF and the
+    corank of JF there (the one rank rule, `numeric.rank`)."""
     s = nk.singular_values(u, delta)
-    rel = float(s[-1] / s[0]) if len(s) >= nk.c and s[0] > 0 else 0.0
-    corank = nk.c - int(np.sum(s > SIGMA_TOL * s[0])) if len(s) else nk.c
     return Witness({p.name: float(v) for p, v in zip(mech.parameters, delta)},
                    {n: float(v) for n, v in zip(nk.kcm.pose.names, u)},
-                   float(np.max(np.abs(nk.F(u, delta)))), rel, int(corank), factor, True)
+                   float(np.max(np.abs(nk.F(u, delta)))), ranks.relative_sigma_min(s, nk.c),
+                   nk.c - ranks.rank_of(s), factor, True)
 
 
 def nearest_factor(factors: Sequence[sympy.Expr], mech: Mechanism, delta) -> Tuple[int, float]:
@@ -321,7 +316,9 @@ def _witnessed(conditions: Sequence[Condition], mech: Mechanism, kcm: KCM, budge
 
 def _design_rank(exprs, mech, delta, tol=1e-6) -> int:
     """Number of independent equations among `exprs` at δ. A product of factors counts by
-    the factor that vanishes there (its gradient, normalised)."""
+    the factor that vanishes there (its gradient, normalised). The rank rule of
+    `numeric.rank` with a looser `tol`: a witness design is on the conditions only to the
+    accuracy of its search, so nearly parallel gradients there count as one."""
     syms = mech.design_symbols
     rows = []
     for e in exprs:
@@ -329,5 +326,4 @@ def _design_rank(exprs, mech, delta, tol=1e-6) -> int:
         i, _ = nearest_factor(parts, mech, delta)
         g = lambdify_design([sympy.diff(parts[i], s) for s in syms], mech)(delta)
         rows.append(g / max(np.linalg.norm(g), 1e-300))
-    s = np.linalg.svd(np.array(rows), compute_uv=False)
-    return int(np.sum(s > tol * max(s[0], 1.0)))
+    return ranks.rank(np.array(rows), rtol=tol)
