@@ -6,12 +6,13 @@ condition. The curves come from `kcm_cli.numeric.cspace`.
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
 from kcm_cli.numeric.cspace import CSpace, Sweep
-from kcm_cli.report.figures.style import COLOURS, DEFAULT_SIZE, pyplot_free_figure, save_figure
+from kcm_cli.report.figures.style import (COLOURS, DEFAULT_SIZE, INK, LABEL, SINGULAR,
+                                          pyplot_free_figure, save_figure)
 
 
 def _segments(x: np.ndarray, y: np.ndarray, ax_angle: Tuple[bool, bool], closed: bool):
@@ -37,9 +38,11 @@ def _segments(x: np.ndarray, y: np.ndarray, ax_angle: Tuple[bool, bool], closed:
 
 def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = None,
                 legend: bool = True, fontsize: int = 10):
+    """The curves of `cs` projected on `axes`, one colour per component, singular points
+    marked; angles on (−π, π] with ticks at multiples of π/2."""
     names = list(cs.names)
     i, j = names.index(axes[0]), names.index(axes[1])
-    is_angle = (axes[0].startswith("theta_"), axes[1].startswith("theta_"))
+    is_angle = (cs.is_angle(axes[0]), cs.is_angle(axes[1]))
     for k, comp in enumerate(cs.components):
         col = COLOURS[k % len(COLOURS)]
         label = f"component {k + 1}"
@@ -49,8 +52,8 @@ def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = No
                 ax.plot(xs, ys, color=col, lw=1.8, label=label)
                 label = None
     for s in cs.singular_points:
-        ax.plot([s[axes[0]]], [s[axes[1]]], marker="X", color="#d62728", markersize=11,
-                markeredgecolor="black", linestyle="none", zorder=5,
+        ax.plot([s[axes[0]]], [s[axes[1]]], marker="X", color=SINGULAR, markersize=11,
+                markeredgecolor=INK, linestyle="none", zorder=5,
                 label="singular point" if s is cs.singular_points[0] else None)
     for n, is_a, setter in ((axes[0], is_angle[0], ax.set_xlim), (axes[1], is_angle[1], ax.set_ylim)):
         if is_a:
@@ -66,7 +69,7 @@ def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = No
     ax.grid(True, alpha=0.3)
     if not cs.curves:
         ax.text(0.5, 0.5, "empty: no configuration found", transform=ax.transAxes,
-                ha="center", va="center", fontsize=fontsize + 2, color="dimgray")
+                ha="center", va="center", fontsize=fontsize + 2, color=LABEL)
     if title:
         ax.set_title(title, fontsize=fontsize + 1)
     if legend and (cs.curves or cs.singular_points):
@@ -89,6 +92,17 @@ def cspace_figure(title: str, cs: CSpace, axes: Tuple[str, str],
     cut = " (incomplete: budget ran out)" if not cs.complete else ""
     _plot_space(ax, cs, axes, title=f"{title}: C-space, {_components_text(cs)}"
                                     f"{sing}{cut}\n{design_txt}")
+    return fig
+
+
+def report_figure(cs: CSpace, axes: Tuple[str, str], size: Tuple[int, int] = (800, 520)):
+    """The C-space as the HTML report shows it: titled with its counts only (the page
+    says the rest)."""
+    fig = pyplot_free_figure(size)
+    ax = fig.add_axes([0.1, 0.12, 0.86, 0.78])
+    more = "" if cs.complete else "+"
+    _plot_space(ax, cs, axes, title=f"{cs.n_components}{more} component(s), "
+                                    f"{len(cs.singular_points)} singular point(s)")
     return fig
 
 

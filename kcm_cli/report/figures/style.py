@@ -1,15 +1,24 @@
-"""One style for every picture kcm draws: sizes, colours, the figure and how it is saved.
+"""One style for every picture kcm draws — the mechanism, the C-space, the formulas and
+pictures of the HTML report: sizes, colours, fonts, the figure and how it is saved.
 
 matplotlib is imported lazily, with the Agg backend: no display is ever needed, and the
 commands that draw nothing never pay for the import.
 """
 from __future__ import annotations
 
-from typing import Tuple
+import base64
+import io
+from typing import Optional, Tuple
 
 DEFAULT_SIZE = (800, 600)
 COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf",
-           "#bcbd22", "#7f7f7f", "#d62728")
+           "#bcbd22", "#7f7f7f", "#d62728")  # links, C-space components: one each, in turn
+STRESS = ("#d62728", "#9467bd")  # self-stress arrows: first and second column of λ
+SINGULAR = "#d62728"  # singular points
+INK, LABEL, BASE = "black", "dimgray", "#dddddd"  # outlines, joint labels, the base
+DPI = 100  # pictures: a W×H figure is W×H pixels
+FORMULA_DPI = 110  # formulas (mathtext), a little larger than the text around them
+FORMULA_SIZE = 12  # points
 
 
 def pyplot_free_figure(size: Tuple[int, int]):
@@ -20,7 +29,32 @@ def pyplot_free_figure(size: Tuple[int, int]):
     from matplotlib.figure import Figure
 
     w, h = size
-    return Figure(figsize=(w / 100.0, h / 100.0), dpi=100)
+    return Figure(figsize=(w / float(DPI), h / float(DPI)), dpi=DPI)
+
+
+def png_base64(fig) -> str:
+    """The figure as a PNG, base64-encoded (for an inline `data:` image)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=DPI)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def formula_png(tex: str, fontsize: int = FORMULA_SIZE) -> Optional[str]:
+    """The LaTeX formula `tex` rendered by matplotlib's mathtext, as base64 PNG; None when
+    mathtext (a subset of TeX) cannot render it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import mathtext
+    from matplotlib.font_manager import FontProperties
+
+    buf = io.BytesIO()
+    try:
+        mathtext.math_to_image(f"${tex}$", buf, dpi=FORMULA_DPI, format="png",
+                               prop=FontProperties(size=fontsize))
+    except Exception:  # mathtext covers a subset of TeX: the caller falls back to text
+        return None
+    return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 def save_figure(fig, path: str, size: Tuple[int, int]) -> None:
@@ -31,7 +65,7 @@ def save_figure(fig, path: str, size: Tuple[int, int]) -> None:
     # No date in the metadata and a fixed salt for SVG ids: the same drawing, same bytes.
     meta = {"Date": None} if kind == "svg" else {}
     with matplotlib.rc_context({"svg.hashsalt": "kcm"}):
-        fig.savefig(path, format=kind, dpi=100, metadata=meta)
+        fig.savefig(path, format=kind, dpi=DPI, metadata=meta)
     if kind == "svg":
         _svg_pixels(path, size)
 
