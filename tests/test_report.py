@@ -110,14 +110,19 @@ def test_base_only_report(capsys, tmp_path):
 def test_report_past_the_deadline_is_incomplete_but_written():
     import time
 
-    from kcm_cli.report.html import report_page
+    from kcm_cli.deadline import Deadline
     from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.numeric.dossier import build_dossier
+    from kcm_cli.report.html import page as html_page
     from kcm_cli.singular.analyse import analyse
+
+    def report_page(mech, analysis, deadline=None):
+        return html_page(build_dossier(mech, analysis, deadline=deadline), deadline)
 
     mech = load_mechanism(str(MECH / "fourbar.yaml"))
     analysis = analyse(mech)
     t = time.monotonic()
-    page = report_page(mech, analysis, deadline=t - 1)
+    page = report_page(mech, analysis, deadline=Deadline(at=t - 1))
     assert time.monotonic() - t < 10
     assert not page.complete
     assert {"the design check", "the assembly and its picture",

@@ -270,6 +270,7 @@ def assemble(file, inputs, overrides, starts, seed, fmt, timeout):
 def draw(file, output, witness, pose, mode, overrides, size, timeout):
     """A drawing of the mechanism: links as bars or plates, R joints as circles, P joints
     as slider blocks on their guides, the base hatched. PNG or SVG by the -o suffix."""
+    from kcm_cli import report
     from kcm_cli.numeric import scene as scenes
     from kcm_cli.report.figures.mechanism import save_scene
 
@@ -293,15 +294,14 @@ def draw(file, output, witness, pose, mode, overrides, size, timeout):
             _fail(f"the time budget ran out before the witness of {witness} was found", 3)
         d = _write_guard(scenes.witness_scene, mech, cond)
         _write_guard(save_scene, d, path, wh)
-        click.echo(f"wrote {path} ({wh[0]}x{wh[1]}): witness of {cond.id}, "
-                   f"σ_min/σ_max = {d.sigma_min:.1e}")
+        report.emit("drawing", "text", path, wh, d, cond.id)
         return
     design = _design(mech, overrides)
     held = _pose_values(mech, pose, "--pose")
     d = _write_guard(scenes.configuration_scene, mech, design=design, pose=held,
                      mode=mode - 1, deadline=deadline)
     _write_guard(save_scene, d, path, wh)
-    click.echo(f"wrote {path} ({wh[0]}x{wh[1]})")
+    report.emit("drawing", "text", path, wh, d)
     if not d.complete:
         click.echo("kcm: the time budget ran out during the assembly: the drawing shows a "
                    "mode found so far (numbering may differ from a full run)", err=True)
@@ -394,8 +394,9 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt, timeout):
 def report(file, output, overrides, timeout):
     """One self-contained HTML page with the whole analysis: summary, graph counts, KCM,
     reduced Jacobian, conditions with witnesses, the design check and pictures."""
-    from kcm_cli.report.html import report_page
+    from kcm_cli import report as reports
     from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.numeric.dossier import build_dossier
 
     deadline = Deadline(timeout)
     if not output.lower().endswith((".html", ".htm")):
@@ -405,14 +406,15 @@ def report(file, output, overrides, timeout):
     design = _design(mech, overrides)
     kcm = compile_kcm(mech)
     analysis, finished = _analyse(mech, deadline, witness=True, share=0.6, kcm=kcm)
-    page = _write_guard(report_page, mech, analysis, design=design, complete=finished,
-                        deadline=deadline, kcm=kcm)
+    dossier = _write_guard(build_dossier, mech, analysis, design=design, complete=finished,
+                           deadline=deadline, kcm=kcm)
+    page = _write_guard(reports.render, "report", "html", dossier, deadline=deadline)
     try:
         with open(output, "w", encoding="utf-8") as f:
             f.write(page.html)
     except OSError as err:
         _fail(f"cannot write {output}: {err.strerror or err}")
-    click.echo(f"wrote {output} ({len(page.html) // 1024} KiB)")
+    reports.emit("report", "text", page, output)
     if not page.complete:
         if page.skipped:
             click.echo("kcm: the time budget ran out; not done: " + "; ".join(page.skipped),

@@ -1,31 +1,38 @@
 """Stage 5, reports: result objects in; text, JSON, LaTeX, HTML and pictures out (STYLE.md §4,
 §6) — never the other way round: nothing here computes.
 
-One registry per kind of result, `{"text": ..., "json": ..., "latex": ...}`:
+One registry, `REGISTRY[kind][format]`, for every kind of result the commands print:
 
-- ``jsonout`` functions return JSON-ready dicts (the FORMAT.md shapes),
-- ``latex`` functions return LaTeX source (str), ready to paste into a paper,
-- ``text`` functions return rich renderables (tables, panels).
+- ``jsonout`` functions return JSON-ready dicts (the docs/json.md shapes), all written by
+  the one JSON writer, `dumps`;
+- ``latex`` functions return LaTeX source (str), ready to paste into a paper;
+- ``text`` functions return rich renderables (tables, panels); ``lines`` functions the
+  plain lines of the numeric commands (one fact per line, as CI logs want them);
+- ``html`` renders the page of `kcm report` (a Jinja2 template).
 
 `emit(kind, fmt, *args)` picks the reporter and writes its output to stdout. Modules are
 imported on first use, so `--format json` never imports rich.
 
 Kinds and their arguments:
 
-======== ==================================== =============================================
-kind     arguments                            result
-======== ==================================== =============================================
-graph    (mech, graph)                        `kcm graph`
-equations (kcm)                               `kcm equations` (the KCM, Eqs. 11, 16)
-jacobian (kcm, evaluation=None)               `kcm jacobian` (JF, Eq. 8)
-reduced  (reduction, evaluation=None)         `kcm jacobian --reduced` (Eqs. 12, 17)
+========== ================================== ===========================================
+kind       arguments                          result
+========== ================================== ===========================================
+graph      (mech, graph)                      `kcm graph`
+equations  (kcm)                              `kcm equations` (the KCM, Eqs. 11, 16)
+jacobian   (kcm, evaluation=None)             `kcm jacobian` (JF, Eq. 8)
+reduced    (reduction, evaluation=None)       `kcm jacobian --reduced` (Eqs. 12, 17)
 conditions (analysis, pose_names=None)        `kcm grashof` / `kcm singular` (Analysis)
-overview (overview)                           `kcm analyze`
-check    (check_result, min_margin)           `kcm check` (text, json)
-assembly (assembly)                           `kcm assemble` (text, json)
-cspace   (cspace, axes, path)                 `kcm cspace` (text, json)
-sweep    (sweep, path)                        `kcm cspace --sweep` (text, json)
-======== ==================================== =============================================
+mechanism  (mech)                             the file's content (first part of analyze)
+overview   (overview)                         `kcm analyze`
+check      (check_result, min_margin)         `kcm check` (text, json)
+assembly   (assembly)                         `kcm assemble` (text, json)
+cspace     (cspace, axes, path)               `kcm cspace` (text, json)
+sweep      (sweep, path)                      `kcm cspace --sweep` (text, json)
+drawing    (path, size, scene, witness)       `kcm draw` (text: the picture written)
+report     (dossier, deadline) / (page, path) `kcm report` (html: the `Page`; text: the
+                                              line saying it was written)
+========== ================================== ===========================================
 """
 from __future__ import annotations
 
@@ -43,8 +50,10 @@ KINDS = ("graph", "equations", "jacobian", "reduced", "conditions", "mechanism",
 NUMERIC_KINDS = ("check", "assembly", "cspace", "sweep")
 
 REGISTRY = {kind: {fmt: f"{_MODULES[fmt]}:{kind}" for fmt in FORMATS} for kind in KINDS}
-REGISTRY.update({kind: {fmt: f"{_MODULES[fmt]}:{kind}" for fmt in ("text", "json")}
+REGISTRY.update({kind: {"text": f"lines:{kind}", "json": f"jsonout:{kind}"}
                  for kind in NUMERIC_KINDS})
+REGISTRY["drawing"] = {"text": "lines:drawing"}
+REGISTRY["report"] = {"html": "html:page", "text": "lines:report_written"}
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,129 @@
+"""Plain-line reporters (`--format text`) of numeric results — `kcm check`, `kcm assemble`,
+`kcm cspace` (and `--sweep`), `kcm draw`, `kcm report` — one fact per line, as CI logs want
+them (no rich tables). Each function returns a str; `kcm_cli.report.write` prints it.
+"""
+from __future__ import annotations
+
+from typing import Dict, Optional, Sequence, Tuple
+
+
+
+def _short(text: str, limit: int = 110) -> str:
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
+def _fmt_design(d: Dict[str, float]) -> str:
+    return ", ".join(f"{k}={v:.6g}" for k, v in d.items()) or "(no parameters)"
+
+
+def check(r, min_margin: float = 0.0) -> str:
+    """The `kcm check` text: verdict, margin, nearest singular design, every condition."""
+    lines = [f"{r.mechanism}: design {_fmt_design(r.design)}"]
+    on = [c for c in r.conditions if c.on]
+    if on:
+        for c in on:
+            lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0)")
+    elif r.nearest is None:
+        lines.append(("regular" if r.complete else "regular as far as checked")
+                     + ": no condition has a real singular design within reach")
+    else:
+        verdict = ("regular" if r.complete else "regular as far as checked") \
+            if r.passes(min_margin) else f"TOO CLOSE (margin below --min-margin {min_margin:g})"
+        lines.append(f"{verdict}: margin {r.margin:.6g} to {r.nearest.id}")
+    if r.nearest is not None and not on:
+        n = r.nearest
+        fo = f" (first order {n.first_order:.6g})" if n.first_order is not None else ""
+        lines.append(f"nearest singular design: {_fmt_design(n.design)}")
+        lines.append(f"  on {_short(n.factor)} = 0, distance {n.distance:.6g}{fo}")
+    lines.append("conditions:")
+    for c in r.conditions:
+        if c.nearest is None:
+            lines.append(f"  {c.id} (corank {c.corank}): {c.note}")
+            continue
+        state = "ON" if c.on else f"distance {c.nearest.distance:.6g}"
+        what = c.nearest.factor
+        if c.kind == "system":
+            what = f"system of {what.count(';') + 1} equation(s)"
+        lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_short(what)}]")
+    if not r.complete:
+        lines.append("note: the time budget ran out; conditions may be missing or not fully "
+                     "checked")
+    for note in r.notes:
+        lines.append(f"note: {note}")
+    return "\n".join(lines)
+
+
+def assembly(a) -> str:
+    """`kcm assemble`: the assembly modes, each with its JF rank."""
+    held = ", ".join(f"{k}={v:.6g}" for k, v in a.inputs.items()) or "none"
+    design = ", ".join(f"{k}={v:.6g}" for k, v in a.design.items()) or "(no parameters)"
+    lines = [f"{a.mechanism}: design {design}",
+             f"inputs held: {held}  ({a.dof} degree(s) of freedom)",
+             f"{len(a.modes)} assembly mode(s) from {a.starts} starts; JF is {a.rows} x "
+             f"{a.cols}, full rank {a.rows}"]
+    for k, m in enumerate(a.modes, 1):
+        kind = "regular" if m.rank == a.rows else f"SINGULAR (corank {a.rows - m.rank})"
+        lines.append(f"mode {k}: rank {m.rank} {kind}, sigma_min/sigma_max "
+                     f"{m.sigma_min:.3g}, residual {m.residual:.1e}")
+        # Round-off (1e-17 where the value is 0) is printed as 0; JSON keeps the numbers.
+        pose = [f"{n}={0.0 if abs(v) < 1e-12 else v:.6g}" for n, v in m.pose.items()
+                if n not in a.inputs]
+        for i in range(0, len(pose), 3):
+            lines.append("    " + "  ".join(pose[i:i + 3]))
+    for note in a.notes:
+        lines.append(f"note: {note}")
+    return "\n".join(lines)
+
+
+def cspace(cs, axes: Sequence[str], path: str) -> str:
+    """`kcm cspace`: components, points, singular points, the picture written."""
+    design = ", ".join(f"{k}={v:.6g}" for k, v in cs.design.items())
+    if not cs.curves and cs.complete:
+        lines = [f"design {design}",
+                 "C-space: empty: the design does not assemble (no real solution of F = 0 "
+                 "found)"]
+    else:
+        more = "" if cs.complete else " found so far"
+        lines = [f"design {design}",
+                 f"C-space: {cs.n_components} connected component(s){more}, "
+                 f"{sum(len(c.points) for c in cs.curves)} points, max |F| = "
+                 f"{cs.residual:.1e}"]
+    for s in cs.singular_points:
+        x, y = (0.0 if abs(s[a]) < 1e-12 else s[a] for a in axes)
+        lines.append(f"singular point at {axes[0]}={x:.6g}, {axes[1]}={y:.6g}")
+    for note in cs.notes:
+        lines.append(f"note: {note}")
+    lines.append(f"wrote {path} ({axes[0]} vs {axes[1]})")
+    return "\n".join(lines)
+
+
+def sweep(sw, path: Optional[str]) -> str:
+    """`kcm cspace --sweep`: one line per design, and where the topology changes."""
+    lines = []
+    for v, n, s, cs in zip(sw.values, sw.components, sw.singular, sw.spaces):
+        sing = f", {s} singular point(s)" if s else ""
+        cut = " (incomplete: budget ran out)" if not cs.complete else ""
+        lines.append(f"{sw.parameter} = {v:<10.6g} {n} component(s){sing}{cut}")
+    changes = [(sw.values[k], sw.values[k + 1]) for k in range(len(sw.values) - 1)
+               if sw.components[k] != sw.components[k + 1]]
+    for a, b in changes:
+        lines.append(f"topology changes between {sw.parameter} = {a:g} and {b:g}")
+    if len(sw.spaces) < sw.requested:
+        lines.append(f"note: the time budget ran out after {len(sw.spaces)} of "
+                     f"{sw.requested} designs")
+    if path:
+        lines.append(f"wrote {path}")
+    return "\n".join(lines)
+
+
+def drawing(path: str, size: Tuple[int, int], scene=None, witness: Optional[str] = None) -> str:
+    """`kcm draw`: the picture written (and, for a witness, how singular it is)."""
+    line = f"wrote {path} ({size[0]}x{size[1]})"
+    if witness is not None:
+        line += f": witness of {witness}, σ_min/σ_max = {scene.sigma_min:.1e}"
+    return line
+
+
+def report_written(page, path: str) -> str:
+    """`kcm report`: the page written, and its size."""
+    return f"wrote {path} ({len(page.html) // 1024} KiB)"
