@@ -323,8 +323,9 @@ def sweep_cspace(mech: Mechanism, parameter: str, a: float, b: float, n: int,
     num = NumericKCM(kcm or compile_kcm(mech))
     values = tuple(float(v) for v in np.linspace(a, b, n)) if n > 1 else (float(a),)
     spaces = []
+    work = Work(deadline)
     for v in values:
-        if spaces and deadline is not None and deadline.expired():
+        if spaces and work.stop():
             break
         d = dict(design or {})
         d[parameter] = v

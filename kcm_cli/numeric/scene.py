@@ -36,10 +36,6 @@ class Scene:
     sigma_min: Optional[float] = None  # σ_min/σ_max of JF, for a singular configuration
     complete: bool = True  # False when the assembly it shows was cut short by the deadline
 
-    @property
-    def all_reactions(self) -> Tuple[Reaction, ...]:
-        return tuple(r for column in self.reactions for r in column)
-
 
 def pose_scene(kcm: KCM, u, delta, title: str, **extra) -> Scene:
     """The configuration u of the design δ, as it is (no stress, no checks)."""

@@ -282,36 +282,44 @@ def attach_witnesses(analysis: Analysis, mech: Mechanism, kcm: Optional[KCM] = N
     return replace(analysis, conditions=tuple(conditions))
 
 
-def _witnessed(conditions: Sequence[Condition], mech: Mechanism, kcm: KCM, budget: Deadline,
+def _witnessed(conditions: Sequence[Condition], mech: Mechanism, kcm: KCM, deadline: Deadline,
                seed: int) -> List[Condition]:
     nk = NumericKCM(kcm)
+    work = Work(deadline)
     out = []
     for n, cond in enumerate(conditions):
-        budget.check(f"witness for {cond.id}")
-        w, found = witness_for(cond, mech, kcm, nk, seed=seed + n, deadline=budget)
-        notes = list(cond.notes)
-        codim = cond.codimension
-        if not w.found:
-            notes.append("no real witness found by the numerical search")
-        elif cond.factors:
-            _, dist = nearest_factor(cond.factors, mech, np.array(list(w.design.values())))
-            if dist > 1e-6:
-                notes.append(f"the witness design lies on no listed factor (distance {dist:.1e})")
-        elif cond.all_of:
-            dist = relative_residual(cond.all_of, mech, np.array(list(w.design.values())))
-            if dist > 1e-6:
-                notes.append(f"the witness design misses the all-of conditions (distance {dist:.1e})")
-            # Independent simultaneous conditions: the rank of their gradients there.
-            rank = _design_rank(cond.all_of, mech, np.array(list(w.design.values())))
-            if rank != cond.codimension - (kcm.p - kcm.c):
-                notes.append(f"at the witness the all-of conditions have rank {rank}, not "
-                             f"{cond.codimension - (kcm.p - kcm.c)} as counted")
-        if w.found and cond.system is not None:
-            r = check_system(cond, mech, kcm, *found)
-            if r > 1e-6:
-                notes.append(f"witness does not satisfy the implicit system (residual {r:.1e})")
-        out.append(replace(cond, witness=w, notes=tuple(notes), codimension=codim))
+        work.check(f"witness for {cond.id}")
+        w, found = witness_for(cond, mech, kcm, nk, seed=seed + n, deadline=deadline)
+        notes = tuple(cond.notes) + tuple(_witness_notes(cond, w, found, mech, kcm))
+        out.append(replace(cond, witness=w, notes=notes))
     return out
+
+
+def _witness_notes(cond: Condition, w: Witness, found, mech: Mechanism, kcm: KCM) -> List[str]:
+    """What the witness says about the symbolic result: where it is not on the condition
+    as reported (no listed factor, not all of the equations, another rank, not the system)."""
+    notes = []
+    delta = np.array(list(w.design.values()))
+    if not w.found:
+        notes.append("no real witness found by the numerical search")
+    elif cond.factors:
+        _, dist = nearest_factor(cond.factors, mech, delta)
+        if dist > 1e-6:
+            notes.append(f"the witness design lies on no listed factor (distance {dist:.1e})")
+    elif cond.all_of:
+        dist = relative_residual(cond.all_of, mech, delta)
+        if dist > 1e-6:
+            notes.append(f"the witness design misses the all-of conditions (distance {dist:.1e})")
+        # Independent simultaneous conditions: the rank of their gradients there.
+        rank = _design_rank(cond.all_of, mech, delta)
+        if rank != cond.codimension - (kcm.p - kcm.c):
+            notes.append(f"at the witness the all-of conditions have rank {rank}, not "
+                         f"{cond.codimension - (kcm.p - kcm.c)} as counted")
+    if w.found and cond.system is not None:
+        r = check_system(cond, mech, kcm, *found)
+        if r > 1e-6:
+            notes.append(f"witness does not satisfy the implicit system (residual {r:.1e})")
+    return notes
 
 
 def _design_rank(exprs, mech, delta, tol=1e-6) -> int:

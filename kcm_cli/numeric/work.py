@@ -3,7 +3,9 @@
 A `Work` wraps the command's `Deadline` (wall clock) and, optionally, a number of Newton
 iterations (deterministic: a file stops at the same place on every machine). A loop that
 can run long asks `work.stop()` before each round; afterwards `work.stopped` says that the
-result is incomplete, and `work.out_of_time` whether the clock was the reason.
+result is incomplete, and `work.out_of_time` whether the clock was the reason. A step that
+cannot be left half done names itself with `work.check(label)` instead (the deadline's
+progress callback), which raises `OutOfTime` past the deadline.
 
 >>> from kcm_cli.deadline import Deadline
 >>> w = Work(iterations=2)
@@ -47,3 +49,9 @@ class Work:
             self.stopped = True
             return True
         return False
+
+    def check(self, label: str) -> None:
+        """Name the step about to start (the deadline's progress callback); raise
+        `OutOfTime` past the deadline."""
+        if self.deadline is not None:
+            self.deadline.check(label)

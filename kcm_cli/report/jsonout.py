@@ -88,7 +88,7 @@ def graph(mech, g) -> Dict:
 
 
 def equations(kcm, simplify: bool = False) -> Dict:
-    """`kcm equations`: the KCM, c strings in file order (FORMAT.md)."""
+    """`kcm equations`: the KCM, c strings in file order (docs/json.md)."""
     return {
         "mechanism": kcm.mechanism.name,
         "pose": list(kcm.pose.names),
@@ -266,8 +266,8 @@ def overview(ov, simplify: bool = False) -> Dict:
 
 
 def check(r, min_margin: Optional[float] = None) -> Dict:
-    """`kcm check`: the FORMAT.md object (plus per-condition details)."""
-    def near(n: Optional[Nearest]):
+    """`kcm check`: the docs/json.md object (plus per-condition details)."""
+    def near(n):
         if n is None:
             return None
         out = {"id": n.id, "factor": n.factor, "distance": number(n.distance),

@@ -6,13 +6,15 @@ condition. The curves come from `kcm_cli.numeric.cspace`.
 from __future__ import annotations
 
 import math
-from typing import Optional, Tuple
+from typing import TYPE_CHECKING, Optional, Tuple
 
 import numpy as np
 
-from kcm_cli.numeric.cspace import CSpace, Sweep
 from kcm_cli.report.figures.style import (COLOURS, DEFAULT_SIZE, INK, LABEL, SINGULAR,
                                           pyplot_free_figure, save_figure)
+
+if TYPE_CHECKING:  # the result types only: drawing never runs a solver
+    from kcm_cli.numeric.cspace import CSpace, Sweep
 
 
 def _segments(x: np.ndarray, y: np.ndarray, ax_angle: Tuple[bool, bool], closed: bool):

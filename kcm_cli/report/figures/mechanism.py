@@ -9,15 +9,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from kcm_cli.io.model import JointType
 from kcm_cli.numeric.geometry import JointPlace, slider_roles
-from kcm_cli.numeric.scene import Scene
 from kcm_cli.report.figures.style import (BASE, COLOURS, DEFAULT_SIZE, INK, LABEL, STRESS,
                                           pyplot_free_figure, save_figure)
+
+if TYPE_CHECKING:  # the result type only: drawing never runs a solver
+    from kcm_cli.numeric.scene import Scene
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
