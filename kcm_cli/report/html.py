@@ -131,10 +131,10 @@ class _TokenPrinter(StrPrinter):
         return token
 
 
-def unicode_expr(expr, names: Mapping[sympy.Symbol, str] = {}) -> Markup:
+def unicode_expr(expr, names: Optional[Mapping[sympy.Symbol, str]] = None) -> Markup:
     """A short plain-HTML form of an expression (for matrix cells): powers as ², ³, · for
     products, √, and the symbols in `names` as their HTML (θ<sub>link1</sub>)."""
-    printer = _TokenPrinter(names)
+    printer = _TokenPrinter(names or {})
     s = printer.doprint(sympy.sympify(expr))
     for a, b in (("**2", "²"), ("**3", "³"), ("*", "·"), ("sqrt", "√")):
         s = s.replace(a, b)
