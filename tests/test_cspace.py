@@ -164,6 +164,6 @@ def test_sweep_stops_at_the_deadline():
     mech = load_mechanism(FOURBAR)
     sw = sweep_cspace(mech, "l1", 1.0, 2.5, 4, deadline=Deadline(-1))
     assert len(sw.values) == 1 and sw.requested == 4 and not sw.complete
-    from kcm_cli.report.text import sweep
+    from kcm_cli.report.lines import sweep
 
     assert "time budget ran out after 1 of 4 designs" in sweep(sw, None)
