@@ -57,7 +57,8 @@ class SystemProblem:
     def jac(self, z) -> np.ndarray:
         out = np.zeros((len(self.eqs), self.n + self.m))
         if self._entries:
-            out[self._rows, self._cols] = np.array(self._DE(z), dtype=float).reshape(self._entries)
+            values = np.array(self._DE(z), dtype=float).reshape(self._entries)
+            out[self._rows, self._cols] = values
         return out
 
     def text(self) -> str:

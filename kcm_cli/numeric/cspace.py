@@ -22,7 +22,8 @@ from kcm_cli.kinematics.kcm import KCM, compile_kcm
 from kcm_cli.numeric.assembly import AssemblyError, solve_all
 from kcm_cli.numeric.continuation import Curve, trace_curve
 from kcm_cli.numeric.lambdified import NumericKCM
-from kcm_cli.numeric.poses import TWO_PI, angle_mask, dedupe, pose_dict, pose_difference, pose_scale
+from kcm_cli.numeric.poses import (TWO_PI, angle_mask, dedupe, pose_dict, pose_difference,
+                                   pose_scale)
 from kcm_cli.numeric.refine import singular_point
 from kcm_cli.numeric.work import Work
 

@@ -53,7 +53,8 @@ class _Layout:
     blocks, the R joints, and the picture's extent (sizes are fractions of it)."""
 
     anchors: Dict[str, List[np.ndarray]]
-    guides: List[tuple]  # (guide link, point on line, unit dir, block link, block point, foot, joint)
+    # (guide link, point on its line, unit direction, block link, block point, foot, joint)
+    guides: List[tuple]
     rjoints: List[JointPlace]
     lo: np.ndarray
     hi: np.ndarray
