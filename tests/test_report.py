@@ -111,9 +111,13 @@ def test_report_past_the_deadline_is_incomplete_but_written():
     import time
 
     from kcm_cli.deadline import Deadline
-    from kcm_cli.report.html import report_page
     from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.numeric.dossier import build_dossier
+    from kcm_cli.report.html import page as html_page
     from kcm_cli.singular.analyse import analyse
+
+    def report_page(mech, analysis, deadline=None):
+        return html_page(build_dossier(mech, analysis, deadline=deadline), deadline)
 
     mech = load_mechanism(str(MECH / "fourbar.yaml"))
     analysis = analyse(mech)

@@ -33,6 +33,7 @@ from kcm_cli.cli.options import (Exit, Status, design_or_exit, fail, guarded, lo
 def draw(file, output, witness, pose, mode, overrides, size, deadline):
     """A drawing of the mechanism: links as bars or plates, R joints as circles, P joints
     as slider blocks on their guides, the base hatched. PNG or SVG by the -o suffix."""
+    from kcm_cli import report
     from kcm_cli.numeric import scene as scenes
     from kcm_cli.report.figures.mechanism import save_scene
 
@@ -49,15 +50,14 @@ def draw(file, output, witness, pose, mode, overrides, size, deadline):
         except scenes.UnknownCondition as err:
             raise click.BadParameter(str(err), param_hint="--witness")
         guarded(save_scene, d, path, wh)
-        click.echo(f"wrote {path} ({wh[0]}x{wh[1]}): witness of {witness}, "
-                   f"σ_min/σ_max = {d.sigma_min:.1e}")
+        report.emit("drawing", "text", path, wh, d, witness)
         return
     design = design_or_exit(mech, overrides)
     held = pose_values(mech, pose, "--pose")
     d = guarded(scenes.configuration_scene, mech, design=design, pose=held, mode=mode - 1,
                 deadline=deadline)
     guarded(save_scene, d, path, wh)
-    click.echo(f"wrote {path} ({wh[0]}x{wh[1]})")
+    report.emit("drawing", "text", path, wh, d)
     if not d.complete:
         click.echo("kcm: the time budget ran out during the assembly: the drawing shows a "
                    "mode found so far (numbering may differ from a full run)", err=True)
@@ -152,8 +152,9 @@ def _axes(mech, text):
 def report(file, output, overrides, deadline):
     """One self-contained HTML page with the whole analysis: summary, graph counts, KCM,
     reduced Jacobian, conditions with witnesses, the design check and pictures."""
+    from kcm_cli import report as reports
     from kcm_cli.kinematics.kcm import compile_kcm
-    from kcm_cli.report.html import report_page
+    from kcm_cli.numeric.dossier import build_dossier
 
     if not output.lower().endswith((".html", ".htm")):
         raise click.BadParameter(f"'{output}': the report is HTML, name it *.html",
@@ -162,14 +163,15 @@ def report(file, output, overrides, deadline):
     design = design_or_exit(mech, overrides)
     kcm = compile_kcm(mech)
     analysis, finished = analysis_of(mech, deadline, witness=True, share=0.6, kcm=kcm)
-    page = guarded(report_page, mech, analysis, design=design, complete=finished,
-                   deadline=deadline, kcm=kcm)
+    dossier = guarded(build_dossier, mech, analysis, design=design, complete=finished,
+                      deadline=deadline, kcm=kcm)
+    page = guarded(reports.render, "report", "html", dossier, deadline=deadline)
     try:
         with open(output, "w", encoding="utf-8") as f:
             f.write(page.html)
     except OSError as err:
         fail(f"cannot write {output}: {err.strerror or err}")
-    click.echo(f"wrote {output} ({len(page.html) // 1024} KiB)")
+    reports.emit("report", "text", page, output)
     if not page.complete:
         if page.skipped:
             click.echo("kcm: the time budget ran out; not done: " + "; ".join(page.skipped),

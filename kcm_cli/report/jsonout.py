@@ -262,7 +262,7 @@ def overview(ov, simplify: bool = False) -> Dict:
 
 def check(r, min_margin: Optional[float] = None) -> Dict:
     """`kcm check`: the object of docs/json.md (plus per-condition details)."""
-    def near(n: Optional[Nearest]):
+    def near(n):
         if n is None:
             return None
         out = {"id": n.id, "factor": n.factor, "distance": number(n.distance),
