@@ -23,9 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Tuple
 
-ROOT = Path(__file__).resolve().parents[1]
-CATALOGUE = ROOT / "mechanisms"
-CORPUS = Path(__file__).resolve().parent / "corpus"
+from paths import CATALOGUE, CORPUS, ROOT  # noqa: F401  (re-exported)
 
 STATUSES = (0, 1, 2, 3)
 # `FILE:LINE:COL: path: reason` (loader.py); the path never holds whitespace.

@@ -14,7 +14,7 @@ from kcm_cli import cli
 from kcm_cli.io.design import Design, DesignError, resolve_design
 from kcm_cli.io.loader import load_mechanism, load_mechanism_text
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 RRRP = str(ROOT / "mechanisms" / "rrrp.yaml")
 FOURBAR = str(ROOT / "mechanisms" / "fourbar.yaml")
 

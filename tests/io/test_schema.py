@@ -20,9 +20,11 @@ import yaml
 from kcm_cli.io import loader
 from kcm_cli.io.schema import schema
 
-ROOT = Path(__file__).resolve().parent.parent
+from paths import ROOT
 CATALOGUE = sorted((ROOT / "mechanisms").glob("*.yaml"))
-BAD = sorted((Path(__file__).resolve().parent / "bad").glob("*.yaml"))
+from paths import BAD as BAD_DIR
+
+BAD = sorted(BAD_DIR.glob("*.yaml"))
 
 
 @pytest.fixture(scope="module")

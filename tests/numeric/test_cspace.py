@@ -16,7 +16,7 @@ from kcm_cli.numeric.cspace import default_axes, sweep_cspace, trace_cspace
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.io.loader import load_mechanism
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 MECH = ROOT / "mechanisms"
 FOURBAR = str(MECH / "fourbar.yaml")
 

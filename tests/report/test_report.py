@@ -11,7 +11,7 @@ import pytest
 
 from kcm_cli import cli
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 MECH = ROOT / "mechanisms"
 
 

@@ -22,7 +22,7 @@ from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 RRRP = str(ROOT / "mechanisms" / "rrrp.yaml")
 FOURBAR = str(ROOT / "mechanisms" / "fourbar.yaml")
 
@@ -32,16 +32,6 @@ def kcm(capsys, *args):
         cli.main(list(args))
     out, err = capsys.readouterr()
     return e.value.code, out, err
-
-
-@pytest.fixture(scope="module")
-def rrrp():
-    return load_mechanism(RRRP)
-
-
-@pytest.fixture(scope="module")
-def fourbar():
-    return load_mechanism(FOURBAR)
 
 
 def sign_family(mech, names):

@@ -20,7 +20,7 @@ from kcm_cli.numeric.witness import attach_witnesses
 from kcm_cli.deadline import Deadline
 from kcm_cli.numeric.witness import witness_for
 
-CATALOGUE = pathlib.Path(__file__).resolve().parent.parent / "mechanisms"
+from paths import CATALOGUE
 
 
 def load(name):

@@ -15,9 +15,11 @@ from scipy.optimize import least_squares
 from kcm_cli.io.loader import MAX_BYTES, format_problems, load_mechanism, load_mechanism_text
 from kcm_cli.io.model import JointType, Mechanism, MechanismError, pose_names
 
-ROOT = Path(__file__).resolve().parent.parent
+from paths import ROOT
 CATALOGUE = sorted((ROOT / "mechanisms").glob("*.yaml"))
-BAD = sorted((Path(__file__).resolve().parent / "bad").glob("*.yaml"))
+from paths import BAD as BAD_DIR
+
+BAD = sorted(BAD_DIR.glob("*.yaml"))
 # FILE:LINE:COL: path: message, one line; a path holds no whitespace (so no ": ").
 PROBLEM = re.compile(r"^[^\n]+:\d+:\d+: \S+: [^\n]+$")
 
@@ -203,7 +205,7 @@ def test_bad_files_cover_every_message():
 
 
 def test_paths_and_positions():
-    problems = problems_of(ROOT / "tests" / "bad" / "unknown_link.yaml")
+    problems = problems_of(BAD_DIR / "unknown_link.yaml")
     assert problems == [f"{ROOT / 'tests' / 'bad' / 'unknown_link.yaml'}:9:23: "
                         f"joints[2].links: unknown link 'leg9'"]
     text = PIN.replace("[X, 0]]", "[0, q]]")
@@ -211,7 +213,7 @@ def test_paths_and_positions():
 
 
 def test_several_errors_reported_together():
-    problems = problems_of(ROOT / "tests" / "bad" / "many_errors.yaml")
+    problems = problems_of(BAD_DIR / "many_errors.yaml")
     assert len(problems) == 8
     lines = [int(re.match(r".*?\.yaml:(\d+):", p).group(1)) for p in problems]
     assert lines == sorted(lines), "in file order"
@@ -220,7 +222,7 @@ def test_several_errors_reported_together():
 
 def test_format_problems():
     with pytest.raises(MechanismError) as err:
-        load_mechanism(ROOT / "tests" / "bad" / "many_errors.yaml")
+        load_mechanism(BAD_DIR / "many_errors.yaml")
     text = format_problems(err.value)
     assert text.splitlines() == err.value.problems
     assert str(err.value) == text
@@ -243,7 +245,7 @@ def test_code_in_a_coordinate_is_never_run(tmp_path, monkeypatch):
 
 def test_alias_bomb_refused_quickly():
     start = time.perf_counter()
-    problems = problems_of(ROOT / "tests" / "bad" / "alias_bomb.yaml")
+    problems = problems_of(BAD_DIR / "alias_bomb.yaml")
     assert time.perf_counter() - start < 1.0
     assert problems[0].endswith("$: refused: aliases expand to more than 50000 nodes")
 

@@ -20,7 +20,7 @@ from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.loader import load_mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 RTOL = 1e-8
 
 

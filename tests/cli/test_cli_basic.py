@@ -21,7 +21,7 @@ from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.kinematics.reduction import reduce_kcm
 from kcm_cli.io.loader import load_mechanism
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 RRRP = str(ROOT / "mechanisms" / "rrrp.yaml")
 RPR = str(ROOT / "mechanisms" / "3rpr.yaml")
 
