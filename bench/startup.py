@@ -5,7 +5,7 @@
 
 Each round runs, for every command, an `import sympy` and right after it the command (the
 same interpreter as `kcm`), so each ratio is taken under the load of that moment; the table
-gives the medians and the median of the per-pair ratios. Target (issue 8): `kcm grashof
+gives the medians and the median of the per-pair ratios. Target: `kcm grashof
 mechanisms/rrrp.yaml` within 1.5× `import sympy`.
 """
 from __future__ import annotations
@@ -21,7 +21,7 @@ import timing
 
 COMMANDS = ("grashof mechanisms/rrrp.yaml", "equations mechanisms/3rpr.yaml",
             "jacobian mechanisms/3rpr.yaml", "--help")
-TARGET = ("grashof mechanisms/rrrp.yaml", 1.5)  # issue 8: within 1.5× import sympy
+TARGET = ("grashof mechanisms/rrrp.yaml", 1.5)  # within 1.5× `import sympy`
 
 
 def measure(kcm, runs: int, timeout: float = 120.0) -> dict:

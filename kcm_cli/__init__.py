@@ -96,7 +96,7 @@ _WHERE = {
     "schema": "kcm_cli.io.schema",
     "build_graph": "kcm_cli.kinematics.graph",
     "compile_kcm": "kcm_cli.kinematics.kcm",
-    "reduce_kcm": "kcm_cli.kinematics.kcm",
+    "reduce_kcm": "kcm_cli.kinematics.reduction",
     "analyse": "kcm_cli.singular.analyse",
     "PartialAnalysis": "kcm_cli.singular.analyse",
     "attach_witnesses": "kcm_cli.numeric.witness",

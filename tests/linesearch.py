@@ -1,9 +1,9 @@
 """An independent numerical search for singular designs along lines in design space.
 
-Test helper for the cross-check of issue 5, item 5. Written from scratch on purpose: it uses
-only the compiled KCM (`kcm_cli.kcm.compile_kcm`) and its numeric form
-(`kcm_cli.numeric.NumericKCM`), nothing of `singular.py`, `statics.py` or `witness.py`, so
-that it cannot share their mistakes.
+Test helper for the completeness cross-check (tests/singular/test_crosscheck.py). Written
+from scratch on purpose: it uses only the compiled KCM (`kcm_cli.kinematics.kcm.compile_kcm`)
+and its numeric form (`kcm_cli.numeric.lambdified.NumericKCM`), nothing of
+`kcm_cli/singular/` or `numeric/witness.py`, so that it cannot share their mistakes.
 
 Along the line δ(t) = δ0 + t·v it solves, for (u, t, λ),
 

@@ -78,20 +78,6 @@ def symbol_latex(kcm, branches: Iterable = ()) -> Dict[sympy.Symbol, str]:
     return out
 
 
-def html_names(links: Sequence[str], branches: Iterable = ()) -> Dict[str, str]:
-    """HTML names of the pose parameters and branch signs, by symbol name: theta_link1 →
-    θ<sub>link1</sub>, x_link1 → x<sub>link1</sub>, eps_J4 → ε<sub>J4</sub>."""
-    import html
-
-    out: Dict[str, str] = {}
-    for link in links:
-        for name, letter in zip(pose_names(link), ("θ", "x", "y")):
-            out[name] = f"{letter}<sub>{html.escape(link)}</sub>"
-    for b in branches:
-        out[b.sign.name] = f"ε<sub>{html.escape(b.joint)}</sub>"
-    return out
-
-
 _TRIG = {sympy.sin: r"\sin", sympy.cos: r"\cos", sympy.tan: r"\tan"}
 
 

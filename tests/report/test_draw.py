@@ -174,7 +174,7 @@ def test_bad_options(capsys, tmp_path, monkeypatch, args, words):
     assert words in err and len(err.strip().splitlines()) == 1
 
 
-# ------------------------------------------------- degenerate input and budgets (part 4)
+# ------------------------------------------------- degenerate input and budgets
 
 
 def test_base_only_nothing_to_draw(capsys, tmp_path):

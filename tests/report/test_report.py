@@ -95,7 +95,7 @@ def test_singular_design_report(capsys, tmp_path):
     assert "singular</span>: the design lies on" in text
 
 
-# ------------------------------------------------- degenerate input and budgets (part 4)
+# ------------------------------------------------- degenerate input and budgets
 
 
 def test_base_only_report(capsys, tmp_path):
