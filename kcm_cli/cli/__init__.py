@@ -20,11 +20,53 @@ from kcm_cli.cli.options import Exit, Status
 COMMAND_MODULES = ("basic", "design", "pictures", "singular")
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Group(click.Group):
+    """The `kcm` group: every command listed with its whole one-line description (click
+    would cut it at the terminal's width with "...")."""
+
+    def format_commands(self, ctx, formatter):
+        rows = []
+        for name in self.list_commands(ctx):
+            cmd = self.get_command(ctx, name)
+            if cmd is not None and not cmd.hidden:
+                rows.append((name, cmd.short_help or _first_paragraph(cmd.help or "")))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
+
+def _first_paragraph(text: str) -> str:
+    """A docstring's first paragraph on one line (click's default stops at a full stop,
+    which cuts "… (Eqs. 14, 19, 20)" after "Eqs.")."""
+    return " ".join(text.strip().split("\n\n")[0].split())
+
+
+EPILOG = """\b
+Exit statuses: 0 ok, 1 a check failed, 2 bad input or usage, 3 out of time.
+Shell completion: add to ~/.bashrc (bash) or ~/.zshrc (zsh, with zsh_source)
+  eval "$(_KCM_COMPLETE=bash_source kcm)"
+or, for fish: _KCM_COMPLETE=fish_source kcm | source"""
+
+
+@click.group(cls=_Group, invoke_without_command=True, epilog=EPILOG,
+             context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="kcm")
-def main_group():
+@click.option("--color/--no-color", "color", default=None,
+              help="Colour and styles in the text output: forced on or off. Default: on a "
+                   "terminal only, and never when NO_COLOR is set.")
+@click.pass_context
+def main_group(ctx, color):
     """kcm: kinematic constraint maps, C-space singularities and Grashof-type conditions
-    of planar mechanisms with revolute (R) and prismatic (P) joints."""
+    of planar mechanisms with revolute (R) and prismatic (P) joints.
+
+    Run `kcm COMMAND --help` for a command's options; `kcm analyze FILE` first."""
+    from kcm_cli import report
+
+    report.configure(color=color)
+    if ctx.invoked_subcommand is None:
+        # `kcm` alone: the help, on stdout, as `kcm --help` (not a usage error).
+        click.echo(ctx.get_help(), color=ctx.color)
+        ctx.exit(0)
 
 
 def _register():

@@ -10,7 +10,8 @@ import sys
 
 import click
 
-from kcm_cli.cli.options import (Exit, Status, design_refused, format_option, load_or_exit,
+from kcm_cli.cli.options import (Exit, Status, design_refused, format_option, full_option,
+                                 load_or_exit,
                                  mechanism_argument, parse_assignments, set_option,
                                  simplify_option, timeout_option)
 
@@ -129,6 +130,7 @@ def schema_cmd(fmt):
 @mechanism_argument
 @format_option
 @timeout_option
+@full_option
 @simplify_option("yes for text and latex, no for json")
 def analyze_cmd(file, fmt, deadline, simplify):
     """Graph, KCM, reduced Jacobian and singular set.

@@ -61,7 +61,10 @@ def check(file, overrides, min_margin, fmt, deadline):
     design = design_or_exit(mech, overrides)
     analysis, finished = analysis_of(mech, deadline, witness=False, share=0.75)
     try:
-        result = check_design(mech, analysis, design, deadline=deadline)
+        # The margin step has a label of its own: the analysis's last one would stay up.
+        with status("margin: the nearest singular design of each condition") as progress:
+            result = check_design(mech, analysis, design,
+                                  deadline=deadline.with_progress(progress))
     except (ValueError, KeyError) as err:
         fail(str(err))
     report.emit("check", fmt, result, min_margin)

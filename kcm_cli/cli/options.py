@@ -80,6 +80,23 @@ def text_or_json_option(f):
                         default="text", show_default=True, help="Output format.")(f)
 
 
+def _set_full(ctx, param, full):
+    if full:
+        from kcm_cli import report
+
+        report.configure(full=True)
+    return full
+
+
+def full_option(f):
+    """``--full``: over-long expressions whole on a terminal too (a pipe always gets them
+    whole); the command does not see it."""
+    return click.option("--full", is_flag=True, expose_value=False, callback=_set_full,
+                        help="Print every expression whole on a terminal too (there, "
+                             "expressions over 400 characters are shortened, with their "
+                             "size; into a pipe or file they are always whole).")(f)
+
+
 def _start_deadline(ctx, param, seconds):
     from kcm_cli.deadline import Deadline
 

@@ -12,7 +12,7 @@ from kcm_cli.cli.design import analysis_of
 from kcm_cli.cli.options import (Exit, Status, design_or_exit, fail, guarded, load_or_exit,
                                  mechanism_argument, output_option, parse_size, parse_sweep,
                                  picture_path, pose_values, resolve_or_exit, set_option,
-                                 size_option, text_or_json_option, timeout_option)
+                                 size_option, status, text_or_json_option, timeout_option)
 
 # ------------------------------------------------------------------------------ draw
 
@@ -71,8 +71,10 @@ def draw(file, output, witness, pose, mode, overrides, size, deadline):
 @mechanism_argument
 @output_option()
 @click.option("--axes", metavar="NAME,NAME",
-              help="The two pose parameters to plot (default: the first two angles that "
-                   "move).")
+              help="The two pose parameters to plot, e.g. theta_crank,theta_rocker. "
+                   "Default: the first and the last angle that move along the C-space (a "
+                   "four-bar's input and output); with fewer than two moving angles, the "
+                   "translations that move most.")
 @click.option("--sweep", metavar="PARAM=A:B:N",
               help="Trace the C-space for N designs with PARAM from A to B and print the "
                    "number of components of each.")
@@ -163,8 +165,9 @@ def report(file, output, overrides, deadline):
     design = design_or_exit(mech, overrides)
     kcm = compile_kcm(mech)
     analysis, finished = analysis_of(mech, deadline, witness=True, share=0.6, kcm=kcm)
-    dossier = guarded(build_dossier, mech, analysis, design=design, complete=finished,
-                      deadline=deadline, kcm=kcm)
+    with status("report: the design check, C-space and pictures") as progress:
+        dossier = guarded(build_dossier, mech, analysis, design=design, complete=finished,
+                          deadline=deadline.with_progress(progress), kcm=kcm)
     page = guarded(reports.render, "report", "html", dossier, deadline=deadline)
     try:
         with open(output, "w", encoding="utf-8") as f:

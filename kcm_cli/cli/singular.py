@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import click
 
-from kcm_cli.cli.options import (Exit, Status, format_option, load_or_exit, mechanism_argument,
-                                 status, timeout_option)
+from kcm_cli.cli.options import (Exit, Status, format_option, full_option, load_or_exit,
+                                 mechanism_argument, status, timeout_option)
 
 
 def _run(file: str, fmt: str, deadline, witness: bool, seed: int, view: str,
@@ -48,7 +48,7 @@ def _options(f):
     f = click.option("--witness/--no-witness", default=False,
                      help="Check every condition numerically: a design on it and a singular "
                           "configuration (smallest singular value of JF ~ 0).")(f)
-    return timeout_option(format_option(mechanism_argument(f)))
+    return full_option(timeout_option(format_option(mechanism_argument(f))))
 
 
 @click.command("grashof")

@@ -55,6 +55,19 @@ REGISTRY.update({kind: {"text": f"lines:{kind}", "json": f"jsonout:{kind}"}
 REGISTRY["drawing"] = {"text": "lines:drawing"}
 REGISTRY["report"] = {"html": "html:page", "text": "lines:report_written"}
 
+# How text is written, set once by the command line (`kcm --color/--no-color`, `--full`):
+# `color` None follows the output (styles on a terminal only, none when NO_COLOR is set);
+# `full` prints over-long expressions whole on a terminal too (a pipe always gets them whole).
+SETTINGS = {"color": None, "full": False}
+
+
+def configure(**settings) -> None:
+    """Set how text is written (`SETTINGS`); unknown names are an error."""
+    unknown = set(settings) - set(SETTINGS)
+    if unknown:
+        raise TypeError(f"unknown report settings: {', '.join(sorted(unknown))}")
+    SETTINGS.update(settings)
+
 
 @dataclass(frozen=True)
 class Overview:
@@ -142,9 +155,9 @@ def write(fmt: str, document, file=None) -> None:
     elif fmt == "latex" or isinstance(document, str):  # plain lines are written as they are
         file.write(document if document.endswith("\n") else document + "\n")
     else:
-        from kcm_cli.report.text import console
+        from kcm_cli.report.text import print_text
 
-        console(file).print(document)
+        print_text(document, file)
     file.flush()
 
 

@@ -4,12 +4,28 @@ them (no rich tables). Each function returns a str; `kcm_cli.report.write` print
 """
 from __future__ import annotations
 
+import re
 from typing import Dict, Optional, Sequence, Tuple
 
+_POSE = re.compile(r"\b(?:theta|x|y)_[A-Za-z_0-9]+\b")
 
 
-def _short(text: str, limit: int = 110) -> str:
-    return text if len(text) <= limit else text[:limit - 1] + "…"
+def _what(c, factor: str) -> str:
+    """What a condition's nearest design lies on, whole; an implicit system (its equations
+    joined by "; ") summarised as "a system of 4 equations in theta_link7, x_link7, y_link7"
+    (the equations themselves are in --format json)."""
+    if c is None or c.kind != "system":
+        return factor
+    n = factor.count(";") + 1
+    unknowns = sorted(dict.fromkeys(_POSE.findall(factor)), key=_natural_key)
+    return (f"a system of {n} equation{'s' if n != 1 else ''}"
+            + (f" in {', '.join(unknowns)}" if unknowns else "") + " (whole in --format json)")
+
+
+def _natural_key(name: str):
+    from kcm_cli.report.names import natural_key
+
+    return natural_key(name)
 
 
 def _fmt_design(d: Dict[str, float]) -> str:
@@ -22,7 +38,9 @@ def check(r, min_margin: float = 0.0) -> str:
     on = [c for c in r.conditions if c.on]
     if on:
         for c in on:
-            lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0)")
+            what = _what(c, c.nearest.factor)
+            lines.append(f"SINGULAR: the design is on {c.id} ("
+                         + (what if c.kind == "system" else f"{what} = 0") + ")")
     elif r.nearest is None:
         lines.append(("regular" if r.complete else "regular as far as checked")
                      + ": no condition has a real singular design within reach")
@@ -34,17 +52,17 @@ def check(r, min_margin: float = 0.0) -> str:
         n = r.nearest
         fo = f" (first order {n.first_order:.6g})" if n.first_order is not None else ""
         lines.append(f"nearest singular design: {_fmt_design(n.design)}")
-        lines.append(f"  on {_short(n.factor)} = 0, distance {n.distance:.6g}{fo}")
+        kind = next((c for c in r.conditions if c.id == n.id), None)
+        what = _what(kind, n.factor)
+        on_what = what if kind is not None and kind.kind == "system" else f"{what} = 0"
+        lines.append(f"  on {on_what}, distance {n.distance:.6g}{fo}")
     lines.append("conditions:")
     for c in r.conditions:
         if c.nearest is None:
             lines.append(f"  {c.id} (corank {c.corank}): {c.note}")
             continue
         state = "ON" if c.on else f"distance {c.nearest.distance:.6g}"
-        what = c.nearest.factor
-        if c.kind == "system":
-            what = f"system of {what.count(';') + 1} equation(s)"
-        lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_short(what)}]")
+        lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_what(c, c.nearest.factor)}]")
     if not r.complete:
         lines.append("note: the time budget ran out; conditions may be missing or not fully "
                      "checked")

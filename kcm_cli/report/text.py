@@ -6,7 +6,9 @@ Expressions are shown with `sympy.sstr`: the names are the ones `--at` and JSON 
 """
 from __future__ import annotations
 
-from typing import List, Optional, Sequence
+import os
+import sys
+from typing import List, Optional, Sequence, Tuple
 
 import sympy
 from rich import box
@@ -19,9 +21,55 @@ from kcm_cli.report import names as _names
 from kcm_cli.report.jsonout import branch_relation
 
 
-def console(file=None) -> Console:
-    """The console reporters print on: no colour codes or wrapping tricks when piped."""
-    return Console(file=file, highlight=False, soft_wrap=False, emoji=False)
+def console(file=None, stderr: bool = False) -> Console:
+    """The console reporters print on (`report.SETTINGS`).
+
+    On a terminal, text wraps to its width, over-long expressions are shortened (their size
+    and where the whole is are said) and styles are used unless NO_COLOR is set; into a pipe
+    or a file, every line is written whole (no width, no escape codes), as CI logs and
+    `> out.txt` want it. ``--color`` forces styles, ``--no-color`` removes them."""
+    from kcm_cli.report import SETTINGS
+
+    stream = file or (sys.stderr if stderr else sys.stdout)
+    tty = bool(getattr(stream, "isatty", lambda: False)())
+    color = SETTINGS["color"]
+    kwargs = dict(file=stream, highlight=False, soft_wrap=False, emoji=False)
+    if color is None:
+        color = tty and not os.environ.get("NO_COLOR")
+    if color:
+        kwargs["force_terminal"] = True
+    else:
+        kwargs["color_system"] = None
+        kwargs["no_color"] = True
+    if not tty:
+        kwargs["width"] = PIPE_WIDTH
+    c = Console(**kwargs)
+    c.kcm_wraps = tty  # read by `Record` and `_Matrix`: wrap and shorten, or write whole
+    return c
+
+
+def print_text(document, file=None) -> None:
+    """Print a rich renderable; into a pipe, without the padding rich adds at line ends."""
+    c = console(file)
+    if c.kcm_wraps:
+        c.print(document)
+        return
+    with c.capture() as cap:
+        c.print(document)
+    out = "\n".join(line.rstrip() for line in cap.get().split("\n"))
+    c.file.write(out)
+
+
+# Into a pipe nothing is wrapped: the width is only a bound on rich's layout.
+PIPE_WIDTH = 100_000
+# Expressions longer than this are shortened on a terminal (unless --full).
+SHORT = 400
+# Panels into a pipe: boxed when their lines fit in this width, else open on the right.
+BOXED_WIDTH = 100
+
+
+def _wraps(c) -> bool:
+    return getattr(c, "kcm_wraps", c.is_terminal)
 
 
 def T(s, style: Optional[str] = None) -> Text:
@@ -149,7 +197,8 @@ class _Matrix:
         if not self.cols or not self.rows:
             yield T(f"(an empty {len(self.rows)} × {len(self.cols)} matrix)")
             return
-        if self._width() <= options.max_width:
+        fits = options.max_width if _wraps(console) else min(options.max_width, 160)
+        if self._width() <= fits:
             t = Table(box=box.SIMPLE_HEAD, show_edge=False)
             t.add_column("row")
             for c in self.cols:
@@ -268,51 +317,119 @@ def _lines(items: Sequence[str]) -> Text:
     return Text("\n".join(items))
 
 
-def witness(w, parameters: Sequence[str] = ()) -> Text:
-    if w is None:
-        return T("(not computed)")
+def shorten(text: str, limit: int = SHORT) -> str:
+    """An expression too long for a panel on a terminal: its start, its size and where the
+    whole is."""
+    if len(text) <= limit:
+        return text
+    return (text[: limit // 2].rstrip() + f" … [{len(text)} characters; the whole with "
+            "--full or --format json]")
+
+
+class Record:
+    """A titled panel of (key, lines) rows, as the conditions are shown.
+
+    On a terminal: a rounded panel wrapped to the width, each over-long expression
+    shortened (`shorten`, unless --full). Into a pipe: every line whole; boxed when its
+    lines fit in `BOXED_WIDTH` columns, else open on the right (a box would pad every line
+    to the longest)."""
+
+    def __init__(self, title: str, rows: Sequence[Tuple[str, Sequence[str], str]]):
+        self.title = title
+        self.rows = [(k, list(v), style) for k, v, style in rows]
+
+    def _cells(self, short: bool):
+        return [(k, [shorten(x) if short else x for x in v], style) for k, v, style in self.rows]
+
+    def __rich_console__(self, console, options):
+        from kcm_cli.report import SETTINGS
+
+        wraps = _wraps(console)
+        rows = self._cells(short=wraps and not SETTINGS["full"])
+        key_w = max((len(k) for k, _, _ in rows), default=0)
+        widest = max([len(self.title) + 4] + [key_w + 2 + len(x) for _, v, _ in rows
+                                               for x in v])
+        if not wraps and widest + 4 > BOXED_WIDTH:
+            yield Text("╭─ " + self.title, style="bold")
+            for k, v, style in rows:
+                for i, x in enumerate(v or [""]):
+                    line = Text("│ ")
+                    line.append((k if i == 0 else "").ljust(key_w + 2), style="bold")
+                    line.append(x, style=style)
+                    yield line
+            yield Text("╰─")
+            return
+        grid = _kv([(k, Text("\n".join(v), style=style)) for k, v, style in rows])
+        if len(self.title) + 6 > options.max_width:  # a title too long for the border
+            yield Text(self.title, style="bold")
+            yield Panel(grid, box=box.ROUNDED, expand=False)
+        else:
+            yield Panel(grid, title=T(self.title, "bold"), title_align="left",
+                        box=box.ROUNDED, expand=False)
+
+
+def witness(w, parameters: Sequence[str] = ()) -> List[str]:
     if not w.found:
-        return T("not found" + (f" (factor {w.factor})" if w.factor else ""))
-    t = Text()
-    if w.factor:
-        t.append(f"on factor {w.factor}\n")
+        return ["not found" + (f" (factor {w.factor})" if w.factor else "")]
+    out = [f"on factor {w.factor}"] if w.factor else []
     rank = {n: i for i, n in enumerate(parameters)}
     design = sorted(w.design.items(), key=lambda kv: (rank.get(kv[0], len(rank)),
                                                       _names.natural_key(kv[0])))
     pose = sorted(w.pose.items(), key=lambda kv: _names.natural_key(kv[0]))
-    t.append("design: " + ", ".join(f"{k}={_num(v)}" for k, v in design) + "\n")
-    t.append("pose:   " + ", ".join(f"{k}={_num(v)}" for k, v in pose) + "\n")
-    t.append(f"σ_min = {_num(w.sigma_min)}, max |F| = {_num(w.residual)}, corank {w.corank}")
-    return t
+    out.append("design: " + ", ".join(f"{k}={_num(v)}" for k, v in design))
+    out.append("pose:   " + ", ".join(f"{k}={_num(v)}" for k, v in pose))
+    out.append(f"σ_min = {_num(w.sigma_min)}, max |F| = {_num(w.residual)}, corank {w.corank}")
+    return out
+
+
+def system_summary(system) -> str:
+    """'a system of 4 equations in theta_link7, x_link7, y_link7'."""
+    n = len(system.equations)
+    names = ", ".join(getattr(u, "name", str(u)) for u in system.unknowns)
+    return (f"a system of {n} equation{'s' if n != 1 else ''}"
+            + (f" in {names}" if names else ""))
+
+
+def _tail(c, parameters) -> list:
+    """The rows every view ends with: where, how it reads, witness, notes."""
+    rows = [("support", [", ".join(c.support)], "")] if c.support else []
+    if c.loops:
+        rows.append(("loops", [" – ".join(l) for l in c.loops], ""))
+    if c.pose_conditions:
+        rows.append(("pose conditions", list(c.pose_conditions), ""))
+    if c.reading:
+        rows.append(("reading", [c.reading], ""))
+    rows.append(("codimension", [str(c.codimension)], ""))
+    if c.witness is not None:
+        rows.append(("witness", witness(c.witness, parameters), ""))
+    if c.notes:
+        rows.append(("notes", list(c.notes), ""))
+    return rows
 
 
 def condition(c, parameters: Sequence[str] = ()):
     def show(e):
-        return _names.shorten(_names.ordered_sstr(e, parameters))
+        return _names.ordered_sstr(e, parameters)
 
-    rows = [("compact", T(c.compact, "bold"))]
+    rows = [("compact", [c.compact], "bold")]
     if c.all_of is not None:
-        rows.append(("all of", _lines([f"{show(e)} = 0" for e in c.all_of])))
+        rows.append(("all of", [f"{show(e)} = 0" for e in c.all_of], ""))
     elif c.factors:
-        rows.append(("any one of", _lines([f"{show(f)} = 0" for f in c.factors])))
+        rows.append(("any one of", [f"{show(f)} = 0" for f in c.factors], ""))
     if c.system is not None:
-        rows.append(("system", _lines(
-            [f"{show(e)} = 0" for e in c.system.equations]
-            + ["for some " + ", ".join(getattr(u, "name", str(u)) for u in c.system.unknowns)]
-            + ([f"({c.system.reason})"] if c.system.reason else []))))
+        rows.append(("system", [system_summary(c.system) + ":"]
+                     + [f"{show(e)} = 0" for e in c.system.equations]
+                     + ([f"({c.system.reason})"] if c.system.reason else []), ""))
     if c.dropped:
-        rows.append(("dropped", _lines([f"{show(f)}: {r}" for f, r in c.dropped])))
-    rows += [("support", ", ".join(c.support) or "-"),
-             ("loops", _lines([" – ".join(l) for l in c.loops]) if c.loops else T("-")),
-             ("pose conditions", _lines(list(c.pose_conditions)) if c.pose_conditions
-              else T("-")),
-             ("reading", c.reading or "-"),
-             ("codimension", str(c.codimension)),
-             ("witness", witness(c.witness, parameters))]
-    if c.notes:
-        rows.append(("notes", _lines(list(c.notes))))
-    return Panel(_kv(rows), title=T(f"{c.id}   corank {c.corank}", "bold"), title_align="left",
-                 box=box.ROUNDED, expand=False)
+        rows.append(("dropped", [f"{show(f)}: {r}" for f, r in c.dropped], ""))
+    return Record(f"{c.id}   corank {c.corank}", rows + _tail(c, parameters))
+
+
+def _witness_note(analysis) -> List:
+    if analysis.conditions and all(c.witness is None for c in analysis.conditions):
+        return [T("(witnesses not computed: add --witness for a numerical check of each "
+                  "condition)", "dim")]
+    return []
 
 
 def conditions(analysis, pose_names=None, view: str = "grashof"):
@@ -329,12 +446,14 @@ def conditions(analysis, pose_names=None, view: str = "grashof"):
                            f"{'s' if len(group) != 1 else ''}", "bold"))
             parts += [singular_component(c, analysis.parameters) for c in group]
     else:
+        on = (" on " + ", ".join(analysis.parameters)) if analysis.parameters else \
+            " (the file has no design parameters)"
         parts = [_heading(f"Singular set and Grashof-type conditions of {analysis.mechanism}: "
-                          f"{n} condition{'s' if n != 1 else ''} on "
-                          + (", ".join(analysis.parameters) or "(no parameters)"))]
+                          f"{n} condition{'s' if n != 1 else ''}{on}")]
         parts += [condition(c, analysis.parameters) for c in analysis.conditions]
     if not analysis.conditions:
         parts.append(T("No condition: the C-space is regular for every design."))
+    parts += _witness_note(analysis)
     if analysis.notes:
         parts.append(_kv([("notes", _lines(list(analysis.notes)))]))
     if not analysis.complete:
@@ -346,18 +465,11 @@ def conditions(analysis, pose_names=None, view: str = "grashof"):
 def singular_component(c, parameters: Sequence[str] = ()):
     """One component of Σ: where it is (support, pose conditions, codimension, reading) and,
     compactly, for which designs."""
-    rows = [("support", ", ".join(c.support) or "-"),
-            ("loops", _lines([" – ".join(l) for l in c.loops]) if c.loops else T("-")),
-            ("pose conditions", _lines(list(c.pose_conditions)) if c.pose_conditions
-             else T("-")),
-            ("reading", c.reading or "-"),
-            ("codimension", str(c.codimension)),
-            ("designs", T(c.compact, "bold")),
-            ("witness", witness(c.witness, parameters))]
-    if c.notes:
-        rows.append(("notes", _lines(list(c.notes))))
-    return Panel(_kv(rows), title=T(f"{c.id}   corank {c.corank}", "bold"), title_align="left",
-                 box=box.ROUNDED, expand=False)
+    tail = _tail(c, parameters)
+    # The pose side first; the designs after the codimension.
+    k = next(i for i, r in enumerate(tail) if r[0] == "codimension") + 1
+    rows = tail[:k] + [("designs", [c.compact], "bold")] + tail[k:]
+    return Record(f"{c.id}   corank {c.corank}", rows)
 
 
 # -------------------------------------------------------------------------- kcm analyze

@@ -83,9 +83,11 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
         rs = raw_system(mech, kcm, joints, [l.name for l in mech.links],
                         constrained=[j.name for j in mech.joints])
         rest = tuple(l for l in mech.mobile_links if l not in links)
+        who = (f"the rest of the mechanism ({', '.join(rest)})" if rest
+               else "the joints off the loop")
         system = System(rs.equations, rs.unknowns,
-                        f"the rest of the mechanism ({', '.join(rest)}) over-constrains the "
-                        "straightened loop: it must assemble as well")
+                        f"{who} over-constrain{'s' if rest else ''} the straightened loop: "
+                        "it must assemble as well")
         return Condition(**common, codimension=mu + 1 - fib, system=system,
                          compact_form=Compact((ls.sum,), (RestAssembles(rest),)),
                          notes=tuple(notes)), None

@@ -155,8 +155,8 @@ class AngleRelation:
     def text(self) -> str:
         lhs = pose_names(self.link)[0]
         n = f"n{self.index}*{sympy.sstr(self.period)}"
-        if self.other is None:
-            return f"{lhs} = {sympy.sstr(self.offset)} + {n}"
+        if self.other is None:  # an offset of 0 is not written ("theta = n3*pi")
+            return f"{lhs} = {n}" if self.offset == 0 else f"{lhs} = {sympy.sstr(self.offset)} + {n}"
         return f"{lhs} = {pose_names(self.other)[0]}{_plus(self.offset)} + {n}"
 
 
