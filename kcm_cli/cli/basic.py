@@ -145,7 +145,9 @@ def analyze_cmd(file, fmt, deadline, simplify):
     stages = {"mechanism": mech}
     # Text and LaTeX print each stage as it finishes, so a timeout still shows them; JSON
     # is one object at the end, with what finished.
-    show = _Stream(fmt) if fmt != "json" else None
+    # A --standalone LaTeX document is written whole at the end (one preamble).
+    show = _Stream(fmt) if fmt == "text" or (fmt == "latex"
+                                            and not report.SETTINGS["standalone"]) else None
     try:
         _stages(mech, stages, deadline, simplify, show)
     except TimeoutError as err:
@@ -153,7 +155,7 @@ def analyze_cmd(file, fmt, deadline, simplify):
         if partial is not None:
             stages["analysis"] = partial
             if show:
-                show("conditions", partial, pose_names=stages["kcm"].pose.names)
+                show("conditions", partial, pose_names=stages["kcm"].pose.names, mech=mech)
         why = f"time budget of {deadline.seconds:g} s ran out: {err}"
         if show:
             show.note("Stopped: " + why)
@@ -186,7 +188,7 @@ def _stages(mech, stages, deadline, simplify: bool, show) -> None:
     stages["reduction"] = reduce_kcm(stages["kcm"])
     show("reduced", stages["reduction"], simplify=simplify)
     stages["analysis"] = analyse(mech, kcm=stages["kcm"], deadline=deadline)
-    show("conditions", stages["analysis"], pose_names=stages["kcm"].pose.names)
+    show("conditions", stages["analysis"], pose_names=stages["kcm"].pose.names, mech=mech)
 
 
 class _Stream:

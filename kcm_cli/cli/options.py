@@ -71,6 +71,8 @@ def status(message: str, quiet: bool = False):
 
 
 def format_option(f):
+    """``--format text|json|latex``, and ``--standalone`` for LaTeX documents."""
+    f = standalone_option(f)
     return click.option("--format", "fmt", type=click.Choice(FORMATS), default="text",
                         show_default=True, help="Output format.")(f)
 
@@ -95,6 +97,23 @@ def full_option(f):
                         help="Print every expression whole on a terminal too (there, "
                              "expressions over 400 characters are shortened, with their "
                              "size; into a pipe or file they are always whole).")(f)
+
+
+def _set_standalone(ctx, param, on):
+    if on:
+        from kcm_cli import report
+
+        report.configure(standalone=True)
+    return on
+
+
+def standalone_option(f):
+    """``--standalone``: LaTeX output as a whole document (the command does not see it)."""
+    return click.option("--standalone", is_flag=True, expose_value=False,
+                        callback=_set_standalone,
+                        help="With --format latex: a whole document pdflatex compiles "
+                             "(preamble with amsmath and amssymb, \\begin{document} … "
+                             "\\end{document}) instead of fragments to paste.")(f)
 
 
 def _start_deadline(ctx, param, seconds):

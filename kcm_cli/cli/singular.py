@@ -29,12 +29,13 @@ def _run(file: str, fmt: str, deadline, witness: bool, seed: int, view: str,
 
                 analysis = attach_witnesses(analysis, mech, kcm, budget, seed=seed)
     except PartialAnalysis as part:
-        report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names, view=view)
+        report.emit("conditions", fmt, part.analysis, pose_names=kcm.pose.names, view=view,
+                    mech=mech)
         click.echo(f"kcm: {part} (budget {deadline.seconds:g} s); what finished is printed "
                    "above. Try a larger --timeout, or numeric values for some parameters.",
                    err=True)
         raise Exit(Status.OUT_OF_TIME)
-    report.emit("conditions", fmt, analysis, pose_names=kcm.pose.names, view=view)
+    report.emit("conditions", fmt, analysis, pose_names=kcm.pose.names, view=view, mech=mech)
     if witness and any(c.witness is not None and not c.witness.found for c in analysis.conditions):
         click.echo("kcm: some conditions have no numerical witness (flagged above)", err=True)
 

@@ -42,6 +42,7 @@ class Parameter:
     nonzero: bool = False
     angle: bool = False  # enters only through sin/cos (α, β of the 3-RPR)
     where: Optional[Where] = field(default=None, compare=False)
+    latex: str = field(default="", compare=False)  # the file's LaTeX name ("": derived)
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,7 @@ class Link:
     name: str
     description: str = ""
     where: Optional[Where] = field(default=None, compare=False)
+    latex: str = field(default="", compare=False)  # LaTeX subscript of θ, x, y ("": derived)
 
 
 Vec = Tuple[sympy.Expr, sympy.Expr]

@@ -9,6 +9,7 @@ are the schema's (`schema.key_sets`).
 from __future__ import annotations
 
 import keyword
+import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
@@ -37,6 +38,31 @@ JOINT_TYPES = _KEYS.joint_types
 # (docs/json.md) or the pose and multiplier symbols the compiler creates.
 RESERVED_NAMES = frozenset({"pi", "sin", "cos", "tan", "sqrt", "E", "I", "oo", "zoo", "nan"})
 RESERVED_PREFIXES = ("theta_", "x_", "y_", "eps_", "lambda_")
+
+# The optional `latex:` name of a parameter or link: math-mode text only (schema's pattern),
+# braces balanced, and none of TeX's commands that read, write or redefine.
+_LATEX = re.compile(r"[A-Za-z0-9\\{}_^', .+-]{1,60}")
+_LATEX_REFUSED = re.compile(r"\\(input|include|write|openout|openin|read|immediate|special|"
+                            r"def|edef|gdef|xdef|let|catcode|csname|newcommand|renewcommand|"
+                            r"makeatletter|usepackage|begin|end)(?![A-Za-z])")
+
+
+def latex_problem(text: str) -> Optional[str]:
+    """Why `text` is not a usable `latex:` name, or None."""
+    if not _LATEX.fullmatch(text):
+        return ("expected 1 to 60 characters of math-mode LaTeX: letters, digits, "
+                "\\commands, braces, _ ^ ' , . + - and spaces")
+    depth = 0
+    for ch in text:
+        depth += {"{": 1, "}": -1}.get(ch, 0)
+        if depth < 0:
+            break
+    if depth != 0:
+        return "unbalanced braces"
+    bad = _LATEX_REFUSED.search(text)
+    if bad:
+        return f"refused: {bad.group(0)} (only names, no commands that read, write or define)"
+    return None
 
 
 @dataclass
@@ -117,11 +143,14 @@ class Sections:
         r = self.r
         flags = {"positive": False, "nonzero": False, "angle": False}
         value_node: Optional[Node] = None
+        latex = ""
         if kind(node) == "map":
             items = r.mapping(node, path, PARAMETER_KEYS) or {}
             for flag in flags:
                 if flag in items:
                     flags[flag] = bool(r.boolean(items[flag][1], join(path, flag)))
+            if "latex" in items:
+                latex = self.latex(items["latex"][1], join(path, "latex"))
             if "value" in items:
                 value_node = items["value"][1]
                 path = join(path, "value")
@@ -146,7 +175,19 @@ class Sections:
             symbol = sympy.Symbol(name, real=True)
         if value is not None:
             self.exact_values[symbol] = exact
-        return Parameter(name=name, symbol=symbol, value=value, where=r.where(key), **flags)
+        return Parameter(name=name, symbol=symbol, value=value, where=r.where(key), latex=latex,
+                         **flags)
+
+    def latex(self, node: Node, path: str) -> str:
+        """An optional `latex:` name ("" when bad; the problem is recorded)."""
+        text = self.r.string(node, path)
+        if text is None:
+            return ""
+        why = latex_problem(text)
+        if why:
+            self.r.add(node, path, why)
+            return ""
+        return text
 
     # -- links -----------------------------------------------------------------------------
 
@@ -164,7 +205,7 @@ class Sections:
         seen = set()
         for i, item in enumerate(items):
             path = f"links[{i}]"
-            description = ""
+            description = latex = ""
             if kind(item) == "map":
                 fields = r.mapping(item, path, LINK_KEYS)
                 if fields is None:
@@ -173,6 +214,8 @@ class Sections:
                 if "description" in fields:
                     description = r.string(fields["description"][1],
                                            join(path, "description")) or ""
+                if "latex" in fields:
+                    latex = self.latex(fields["latex"][1], join(path, "latex"))
                 name = r.name(name_node, join(path, "name")) if name_node else None
             else:
                 name_node = item
@@ -184,7 +227,8 @@ class Sections:
                 continue
             seen.add(name)
             self.link_nodes[name] = (i, item)
-            result.append(Link(name=name, description=description, where=r.where(item)))
+            result.append(Link(name=name, description=description, where=r.where(item),
+                               latex=latex))
         return result
 
     # -- joints ----------------------------------------------------------------------------

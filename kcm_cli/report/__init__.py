@@ -58,7 +58,8 @@ REGISTRY["report"] = {"html": "html:page", "text": "lines:report_written"}
 # How text is written, set once by the command line (`kcm --color/--no-color`, `--full`):
 # `color` None follows the output (styles on a terminal only, none when NO_COLOR is set);
 # `full` prints over-long expressions whole on a terminal too (a pipe always gets them whole).
-SETTINGS = {"color": None, "full": False}
+# `standalone` wraps LaTeX output in a compilable document (`latex.standalone`).
+SETTINGS = {"color": None, "full": False, "standalone": False}
 
 
 def configure(**settings) -> None:
@@ -152,6 +153,10 @@ def write(fmt: str, document, file=None) -> None:
     file = file or sys.stdout
     if fmt == "json":
         file.write(dumps(document) + "\n")
+    elif fmt == "latex" and SETTINGS["standalone"]:
+        from kcm_cli.report.latex import standalone
+
+        file.write(standalone(document))
     elif fmt == "latex" or isinstance(document, str):  # plain lines are written as they are
         file.write(document if document.endswith("\n") else document + "\n")
     else:

@@ -220,7 +220,7 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
 
 
 def conditions(analysis, pose_names: Optional[Sequence[str]] = None,
-               view: str = "grashof") -> Dict:
+               view: str = "grashof", mech=None) -> Dict:
     """`kcm grashof`: the object of docs/json.md."""
     params = list(analysis.parameters)
     return {

@@ -18,6 +18,29 @@ from kcm_cli.singular.conditions import (AngleRelation, Compact, EveryDesign, Fo
                                          StressBalances, Vanishes)
 
 
+PREAMBLE = r"""\documentclass[a4paper,10pt]{article}
+\usepackage[T1]{fontenc}
+\usepackage[utf8]{inputenc}
+\usepackage{amsmath,amssymb}
+\usepackage[margin=18mm]{geometry}
+\setcounter{MaxMatrixCols}{100}
+\allowdisplaybreaks
+\begin{document}
+"""
+
+
+def standalone(body: str, title: str = "") -> str:
+    """`body` (any LaTeX output of kcm) as a document pdflatex compiles: the packages the
+    fragments need (amsmath, amssymb), wide matrices allowed, display breaks allowed."""
+    head = PREAMBLE
+    if not title:
+        first = body.lstrip().splitlines()[0] if body.strip() else ""
+        title = first[2:].strip() if first.startswith("% ") else ""
+    if title:
+        head += "\\section*{%s}\n" % _names.latex_escape(title)
+    return head + body.rstrip("\n") + "\n\\end{document}\n"
+
+
 def _label(name: str, what: str) -> str:
     slug = re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-") or "mechanism"
     return f"eq:{what}-{slug}"
@@ -44,18 +67,19 @@ def bmatrix(m, names: Dict, simplify: bool = False) -> str:
 
 
 def _variables(symbols: Sequence, names: Dict) -> str:
-    return ", ".join(names.get(s) or _names.latex(s, names) for s in symbols)
+    return ", ".join(names.get(s.name) or _names.latex(s, names) for s in symbols)
 
 
 def _abbreviations(kcm, names) -> str:
     return _comment("c_i = \\cos\\theta_i, s_i = \\sin\\theta_i are written out; pose symbols: "
-                    + ", ".join(f"{s.name} -> {names[s]}" for s in kcm.pose.symbols))
+                    + ", ".join(f"{s.name} -> {names[s.name]}" for s in kcm.pose.symbols))
 
 
 # ------------------------------------------------------------------------- the mechanism
 
 
 def mechanism(mech) -> str:
+    names = _names.latex_names(mech.mobile_links, mech)
     lines = [_comment(f"{mech.name}: {len(mech.links)} links (base {mech.base}), "
                       f"{len(mech.joints)} joints, {len(mech.parameters)} design parameters"),
              "\\begin{tabular}{llllll}", "\\hline",
@@ -63,7 +87,7 @@ def mechanism(mech) -> str:
              "\\hline"]
     for j in mech.joints:
         def vec(v):
-            return "$(" + ", ".join(_names.latex(c, {}) for c in v) + ")^T$"
+            return "$(" + ", ".join(_names.latex(c, names) for c in v) + ")^T$"
         lines.append(" & ".join([_names.latex_escape(j.name), j.type.value,
                                  _names.latex_escape(j.plus), _names.latex_escape(j.minus),
                                  vec(j.points[0]), vec(j.points[1])]) + " \\\\")
@@ -180,8 +204,8 @@ def _sum(p: SignedSum, names: Dict) -> str:
 
 
 def _theta(link: str, names: Dict) -> str:
-    s = sympy.Symbol(pose_names(link)[0], real=True)
-    return names.get(s) or sympy.latex(s)
+    name = pose_names(link)[0]
+    return names.get(name) or _names.symbol_tex(name)
 
 
 def relation(r, names: Dict, amp: str = "&") -> str:
@@ -235,47 +259,116 @@ def compact(cf: Compact, names: Dict) -> str:
     out = " \\quad\\text{and}\\quad ".join(_part(p, names) for p in cf.parts)
     for w in cf.where:
         if isinstance(w, RestAssembles):
-            out += ", \\quad " + _text("and the rest (" + ", ".join(w.rest) + ") assembles")
+            out += ", \\quad " + _text(("and the rest (" + ", ".join(w.rest) + ") assembles")
+                                        if w.rest else "and the joints off the loop hold")
         else:
             raise TypeError(f"no LaTeX for qualifier {w!r}")
     return out
 
 
-def _align(rows: Sequence[str]) -> List[str]:
-    return ["\\begin{align}", " \\\\\n".join(rows), "\\end{align}"]
+# Alternatives of one condition inside its numbered equation (a `cases`) when there are at
+# most this many, each short; else listed after it (a list the equation refers to).
+CASES_MAX = 8
+CASES_WIDTH = 120
 
 
-def _pose_block(c, names: Dict) -> List[str]:
-    if not c.pose_relations:
-        return []
+def _signed_alternatives(c, names: Dict, order: Sequence[str]) -> Optional[List[str]]:
+    """The factors of a one-sum condition written from the sum's terms, in the compact
+    line's order and sign pattern by sign pattern (+ before −): None unless every kept
+    factor is, up to sign, one of the 2^m sign choices (then the list is exactly them)."""
+    parts = c.compact_form.parts
+    if c.all_of is not None or not c.factors or len(parts) != 1 \
+            or not isinstance(parts[0], SignedSum) or parts[0].rhs != 0:
+        return None
+    terms = parts[0].terms
+    if len(terms) > 8 or len(c.factors) > 2 ** (len(terms) - 1):
+        return None
+    wanted = {sympy.expand(f) for f in c.factors}
+    out = []
+    for k in range(2 ** (len(terms) - 1)):
+        signs = [1] + [-1 if (k >> (len(terms) - 2 - i)) & 1 else 1
+                       for i in range(len(terms) - 1)]
+        e = sympy.expand(sum(sg * t for sg, t in zip(signs, terms)))
+        hit = e if e in wanted else (-e if -e in wanted else None)
+        if hit is None:
+            continue
+        wanted.discard(hit)
+        text = _term(terms[0], names)
+        for sg, t in zip(signs[1:], terms[1:]):
+            text += (" + " if sg > 0 else " - ") + _term(t, names)
+        out.append(text + " = 0")
+    return out if not wanted else None
+
+
+def _alternatives(c, names: Dict, order: Sequence[str]):
+    """(connective, the design equations in full, what they are): the factors ("or"), the
+    simultaneous equations ("and") or an implicit system ("and", for some poses)."""
+    if c.all_of is not None:
+        return "and", [_names.latex(e, names, order) + " = 0" for e in c.all_of], \
+            "all of"
+    if c.factors:
+        alts = _signed_alternatives(c, names, order)
+        if alts is None:
+            alts = [_names.latex(f, names, order) + " = 0" for f in c.factors]
+        return "or", alts, "any one of"
+    if c.system is not None:
+        unknowns = ", ".join(_names.latex(u, names) for u in c.system.unknowns)
+        n = len(c.system.equations)
+        return "and", [_names.latex(e, names, order) + " = 0" for e in c.system.equations], \
+            f"a system of {n} equation{'s' if n != 1 else ''}, for some ${unknowns}$"
+    return "", [], ""
+
+
+def _equation(label: str, body: str) -> List[str]:
+    return ["\\begin{equation}", "\\label{%s}" % label, body, "\\end{equation}"]
+
+
+def _design_equation(c, names: Dict, order: Sequence[str], label: str) -> List[str]:
+    """ONE numbered equation: the compact form; its alternatives in a `cases` beside it
+    when few and short, else listed after the equation."""
+    head = compact(c.compact_form, names)
+    word, alts, what = _alternatives(c, names, order)
+    if not alts:
+        return _equation(label, head)
+    same = len(alts) == 1 and c.all_of is None and c.system is None
+    if same:
+        return _equation(label, alts[0])
+    if len(alts) <= CASES_MAX and all(len(a) <= CASES_WIDTH for a in alts):
+        rows = [a + " & \\text{%s}" % word for a in alts[:-1]] + [alts[-1] + " &"]
+        body = ((head + ",\n\\quad\\text{i.e.}\\quad\n" if head else "")
+                + "\\begin{cases}\n" + " \\\\\n".join(rows) + "\n\\end{cases}")
+        if c.system is not None and c.system.unknowns:
+            body += "\n\\quad\\text{for some } " + ", ".join(
+                _names.latex(u, names) for u in c.system.unknowns)
+        return _equation(label, body)
+    lines = _equation(label, head or "\\text{%s}" % _names.latex_escape(
+        what.split(",")[0] + " (below)"))
+    lines += ["\\noindent{\\small In full, \\eqref{%s} is %s:" % (label, _names.latex_escape(what)
+                                                                  if "$" not in what else what),
+              "\\begin{enumerate}\\setlength{\\itemsep}{0pt}"]
+    lines += ["  \\item $%s$%s" % (a, "" if i == len(alts) - 1 else f" \\ {word}")
+              for i, a in enumerate(alts)]
+    lines += ["\\end{enumerate}}"]
+    if c.system is not None and c.system.reason:
+        lines.append(_comment(c.system.reason))
+    return lines
+
+
+def _pose_rows(c, names: Dict) -> List[str]:
     rows = [relation(r, names) for r in c.pose_relations]
     ints = [f"n_{{{r.index}}}" for r in c.pose_relations if isinstance(r, AngleRelation)]
     if ints:
         rows[-1] += " \\qquad " + ", ".join(dict.fromkeys(ints)) + _text(" integers")
-    return [_comment("where: the pose conditions")] + _align(rows)
+    return rows
 
 
-def _design_block(c, names: Dict) -> List[str]:
-    """The design side in full (factors, simultaneous equations or an implicit system),
-    then compactly."""
-    eq = " &= 0"
-    if c.all_of is not None:
-        lines = _align([_names.latex(e, names) + eq for e in c.all_of])
-    elif c.factors:
-        items = [_names.latex(f, names) + eq for f in c.factors]
-        lines = _align([s + " \\quad\\text{or}" for s in items[:-1]] + items[-1:])
-    elif c.system is not None:
-        unknowns = ", ".join(_names.latex(u, names) for u in c.system.unknowns)
-        items = [_names.latex(e, names) + eq for e in c.system.equations]
-        lines = [_comment("implicit: for some values of "
-                          + ", ".join(map(str, c.system.unknowns)))]
-        lines += _align([" \\\\\n".join(items) + " \\qquad \\text{for some } " + unknowns])
-    else:
-        return ["\\begin{equation}", compact(c.compact_form, names), "\\end{equation}"]
-    if not c.compact_form.parts and not c.compact_form.where:
-        return lines
-    return lines + [_comment("compactly: "), "\\begin{equation*}",
-                    compact(c.compact_form, names), "\\end{equation*}"]
+def _pose_block(c, names: Dict) -> List[str]:
+    """The pose conditions after the design's equation: unnumbered (one number per
+    condition)."""
+    if not c.pose_relations:
+        return []
+    return (["\\noindent where the configuration satisfies",
+             "\\begin{align*}", " \\\\\n".join(_pose_rows(c, names)), "\\end{align*}"])
 
 
 def _witness_comment(c) -> List[str]:
@@ -288,23 +381,30 @@ def _witness_comment(c) -> List[str]:
         + f"; sigma_min = {_fmt(w.sigma_min)}")]
 
 
-def condition(c, names: Optional[Dict] = None, view: str = "grashof") -> str:
-    """One condition: the design side first (view "grashof"), or the pose side first and
-    the design compactly (view "singular")."""
+def condition(c, names: Optional[Dict] = None, view: str = "grashof",
+              order: Sequence[str] = (), mechanism: str = "") -> str:
+    """One condition, ONE numbered equation: the design side (view "grashof": the compact
+    form, its alternatives in a `cases` or listed after it, then the pose conditions), or
+    the pose side (view "singular": the pose conditions numbered, then the designs)."""
     names = names or {}
+    label = _label(f"{mechanism}-{c.id}" if mechanism else c.id, "condition")
     lines = [_comment(f"{c.id}: corank {c.corank}, codimension {c.codimension}; support "
                       + ", ".join(c.support))]
     if c.reading:
         lines.append(_comment(c.reading))
     if view == "singular":
-        lines += _pose_block(c, names)
-        lines += [_comment("designs:"), "\\begin{equation}", compact(c.compact_form, names),
-                  "\\end{equation}"]
+        if c.pose_relations:
+            lines += _equation(label, "\\begin{aligned}\n" + " \\\\\n".join(_pose_rows(c, names))
+                               + "\n\\end{aligned}")
+            lines += ["\\noindent for the designs with", "\\begin{equation*}",
+                      compact(c.compact_form, names), "\\end{equation*}"]
+        else:
+            lines += _equation(label, compact(c.compact_form, names))
         return "\n".join(lines + _witness_comment(c))
     for f, r in c.dropped:
         lines.append(_comment(f"dropped {f}: {r}"))
     lines += _witness_comment(c)
-    lines += _design_block(c, names)
+    lines += _design_equation(c, names, order, label)
     return "\n".join(lines + _pose_block(c, names))
 
 
@@ -312,9 +412,14 @@ def _fmt(x) -> str:
     return "-" if x is None else f"{float(x):.6g}"
 
 
-def conditions(analysis, pose_names=None, view: str = "grashof") -> str:
-    """`kcm grashof` (view "grashof") or `kcm singular` (view "singular": Σ by corank)."""
-    names = _names.pose_latex(analysis.links)
+def conditions(analysis, pose_names=None, view: str = "grashof", mech=None) -> str:
+    """`kcm grashof` (view "grashof") or `kcm singular` (view "singular": Σ by corank);
+    with `mech`, the file's `latex:` names."""
+    names = _names.latex_names(analysis.links, mech)
+    for p in analysis.parameters:
+        names.setdefault(p, _names.symbol_tex(p))
+    order = analysis.parameters
+    who = analysis.mechanism
     cut = "" if analysis.complete else " (incomplete: time budget ran out)"
     if view == "singular":
         n = len(analysis.conditions)
@@ -324,11 +429,11 @@ def conditions(analysis, pose_names=None, view: str = "grashof") -> str:
             group = [c for c in analysis.conditions if c.corank == k]
             parts.append(_comment(f"Σ^{k}: corank {k}, {len(group)} component"
                                   f"{'s' if len(group) != 1 else ''}"))
-            parts += [condition(c, names, view) for c in group]
+            parts += [condition(c, names, view, order, who) for c in group]
     else:
         parts = [_comment(f"Grashof-type conditions of {analysis.mechanism} on "
                           + ", ".join(analysis.parameters) + cut)]
-        parts += [condition(c, names, view) for c in analysis.conditions]
+        parts += [condition(c, names, view, order, who) for c in analysis.conditions]
     for n in analysis.notes:
         parts.append(_comment(n))
     return "\n\n".join(parts)
@@ -346,7 +451,7 @@ def overview_parts(ov, simplify: bool = False) -> List[str]:
     if ov.reduction is not None:
         parts.append(reduced(ov.reduction, simplify=simplify))
     if ov.analysis is not None:
-        parts.append(conditions(ov.analysis))
+        parts.append(conditions(ov.analysis, mech=ov.mechanism))
     for n in ov.notes:
         parts.append(_comment(n))
     if ov.timed_out:

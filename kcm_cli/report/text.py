@@ -411,7 +411,7 @@ def condition(c, parameters: Sequence[str] = ()):
     def show(e):
         return _names.ordered_sstr(e, parameters)
 
-    rows = [("compact", [c.compact], "bold")]
+    rows = [("compact", [c.compact], "bold")] if c.compact else []
     if c.all_of is not None:
         rows.append(("all of", [f"{show(e)} = 0" for e in c.all_of], ""))
     elif c.factors:
@@ -432,7 +432,7 @@ def _witness_note(analysis) -> List:
     return []
 
 
-def conditions(analysis, pose_names=None, view: str = "grashof"):
+def conditions(analysis, pose_names=None, view: str = "grashof", mech=None):
     """`kcm grashof` (view "grashof": every condition with its explicit factors) or
     `kcm singular` (view "singular": Σ split by corank, Σ¹ then Σ², the pose side first and
     the design condition in its compact form)."""
@@ -468,7 +468,8 @@ def singular_component(c, parameters: Sequence[str] = ()):
     tail = _tail(c, parameters)
     # The pose side first; the designs after the codimension.
     k = next(i for i, r in enumerate(tail) if r[0] == "codimension") + 1
-    rows = tail[:k] + [("designs", [c.compact], "bold")] + tail[k:]
+    rows = tail[:k] + [("designs", [c.compact or system_summary(c.system) if c.system else
+                              c.compact or "-"], "bold")] + tail[k:]
     return Record(f"{c.id}   corank {c.corank}", rows)
 
 

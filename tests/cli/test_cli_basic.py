@@ -371,12 +371,15 @@ def test_conditions_text_and_latex():
     emit("conditions", "text", a, file=f)
     out = f.getvalue()
     for part in ("loop-J0-J1-J2-J3", "corank 1", "d0 ± l1 ± l2 ± d3 = 0", "any one of",
-                 "all of", "dropped", "positive", "for some u", "codimension", "σ_min",
+                 "all of", "dropped", "positive", "a system of 2 equations in u",
+                 "codimension", "σ_min",
                  "top note"):
         assert part in out, part
     tex = render("conditions", "latex", a)
     assert "d_{0} \\pm l_{1} \\pm l_{2} \\pm d_{3} = 0" in tex
-    assert "\\begin{align}" in tex and "\\text{or}" in tex and "\\text{for some }" in tex
+    assert "\\begin{cases}" in tex and "\\text{or}" in tex and "\\text{for some } u" in tex
+    # One numbered equation per condition; the pose conditions unnumbered after it.
+    assert tex.count("\\begin{equation}") == len(a.conditions) and "\\begin{align}" not in tex
     # Pose conditions are LaTeX (not comments), with the links' subscripts.
     assert "\\theta_{1} &= \\theta_{2} + n_{1} \\pi" in tex and "% pose" not in tex
     assert "l_{1} = 0 \\quad\\text{and}\\quad l_{2} = 0" in tex
