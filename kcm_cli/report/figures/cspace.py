@@ -13,6 +13,9 @@ import numpy as np
 from kcm_cli.report.figures.style import (COLOURS, DEFAULT_SIZE, INK, LABEL, SINGULAR,
                                           pyplot_free_figure, save_figure)
 
+# The axes of a C-space picture: room on the right for the legend, outside the data.
+LEGEND_RIGHT = [0.09, 0.1, 0.64, 0.78]
+
 if TYPE_CHECKING:  # the result types only: drawing never runs a solver
     from kcm_cli.numeric.cspace import CSpace, Sweep
 
@@ -38,25 +41,76 @@ def _segments(x: np.ndarray, y: np.ndarray, ax_angle: Tuple[bool, bool], closed:
         start = k
 
 
-def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = None,
-                legend: bool = True, fontsize: int = 10):
-    """The curves of `cs` projected on `axes`, one colour per component, singular points
-    marked; angles on (−π, π] with ticks at multiples of π/2."""
+def _projected(cs: CSpace, comp, i: int, j: int, is_angle) -> np.ndarray:
+    """A component's points in the plot's coordinates (angles wrapped to (−π, π])."""
+    pts = np.concatenate([cs.curves[ci].points[:, [i, j]] for ci in comp]) if comp else \
+        np.zeros((0, 2))
+    for k in (0, 1):
+        if is_angle[k]:
+            pts[:, k] = np.mod(pts[:, k] + math.pi, 2 * math.pi) - math.pi
+    return pts
+
+
+def coinciding(cs: CSpace, axes: Tuple[str, str], tol: float = 0.02) -> dict:
+    """{component index: the earlier component it coincides with in this projection}: every
+    point of the one within `tol` (a fraction of the plot's span; angles compared modulo 2π)
+    of the other. Two components of C_δ can project on the same curve (the slider-crank's
+    two assembly branches on θ_crank, x_slider): drawn as one line, one would be hidden."""
     names = list(cs.names)
     i, j = names.index(axes[0]), names.index(axes[1])
     is_angle = (cs.is_angle(axes[0]), cs.is_angle(axes[1]))
+    pts = [_projected(cs, comp, i, j, is_angle) for comp in cs.components]
+    allp = np.concatenate(pts) if pts and sum(len(p) for p in pts) else np.zeros((1, 2))
+    span = np.maximum(allp.max(axis=0) - allp.min(axis=0), 1e-9)
+    span = np.where(is_angle, 2 * math.pi, span)
+    out = {}
+    for b in range(1, len(pts)):
+        for a in range(b):
+            if a in out or not len(pts[a]) or not len(pts[b]):
+                continue
+            sample = pts[b][:: max(1, len(pts[b]) // 200)]
+            d = np.abs(sample[:, None, :] - pts[a][None, :, :])
+            for k in (0, 1):
+                if is_angle[k]:
+                    d[..., k] = np.minimum(d[..., k], 2 * math.pi - d[..., k])
+            near = (np.sqrt(((d / span) ** 2).sum(axis=2)).min(axis=1) <= tol)
+            if near.mean() >= 0.95:
+                out[b] = a
+                break
+    return out
+
+
+def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = None,
+                legend: bool = True, fontsize: int = 10):
+    """The curves of `cs` projected on `axes`, one colour per component, singular points
+    marked on top of everything; angles on (−π, π] with ticks at multiples of π/2. A
+    component that coincides with an earlier one in this projection is drawn dashed over it
+    and said so in the legend; the legend goes outside the data (right of the axes)."""
+    names = list(cs.names)
+    i, j = names.index(axes[0]), names.index(axes[1])
+    is_angle = (cs.is_angle(axes[0]), cs.is_angle(axes[1]))
+    same = coinciding(cs, axes)
     for k, comp in enumerate(cs.components):
         col = COLOURS[k % len(COLOURS)]
         label = f"component {k + 1}"
+        style = dict(lw=1.8, ls="-", zorder=2)
+        if k in same:
+            label += f" (on {same[k] + 1} here)"
+            style = dict(lw=1.8, ls=(0, (4, 3)), zorder=3)
         for ci in comp:
             c = cs.curves[ci]
             for xs, ys in _segments(c.points[:, i], c.points[:, j], is_angle, c.closed):
-                ax.plot(xs, ys, color=col, lw=1.8, label=label)
+                ax.plot(xs, ys, color=col, label=label, **style)
                 label = None
-    for s in cs.singular_points:
-        ax.plot([s[axes[0]]], [s[axes[1]]], marker="X", color=SINGULAR, markersize=11,
-                markeredgecolor=INK, linestyle="none", zorder=5,
-                label="singular point" if s is cs.singular_points[0] else None)
+    for n, s in enumerate(cs.singular_points):
+        x, y = s[axes[0]], s[axes[1]]
+        if is_angle[0]:
+            x = math.remainder(x, 2 * math.pi)
+        if is_angle[1]:
+            y = math.remainder(y, 2 * math.pi)
+        ax.plot([x], [y], marker="X", color=SINGULAR, markersize=11, markeredgecolor=INK,
+                linestyle="none", zorder=10, clip_on=False,
+                label="singular point" if n == 0 else None)
     for n, is_a, setter in ((axes[0], is_angle[0], ax.set_xlim), (axes[1], is_angle[1], ax.set_ylim)):
         if is_a:
             setter(-math.pi, math.pi)
@@ -75,7 +129,8 @@ def _plot_space(ax, cs: CSpace, axes: Tuple[str, str], title: Optional[str] = No
     if title:
         ax.set_title(title, fontsize=fontsize + 1)
     if legend and (cs.curves or cs.singular_points):
-        ax.legend(loc="upper right", fontsize=fontsize - 1, framealpha=0.8)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                  fontsize=fontsize - 1, frameon=False)
 
 
 def _components_text(cs: CSpace) -> str:
@@ -88,7 +143,7 @@ def cspace_figure(title: str, cs: CSpace, axes: Tuple[str, str],
                   size: Tuple[int, int] = DEFAULT_SIZE):
     """One traced C-space projected on `axes`, titled with its counts and design."""
     fig = pyplot_free_figure(size)
-    ax = fig.add_axes([0.1, 0.1, 0.86, 0.8])
+    ax = fig.add_axes(LEGEND_RIGHT)
     sing = f", {len(cs.singular_points)} singular point(s)" if cs.singular_points else ""
     design_txt = ", ".join(f"{k}={v:g}" for k, v in cs.design.items())
     cut = " (incomplete: budget ran out)" if not cs.complete else ""
@@ -101,7 +156,7 @@ def report_figure(cs: CSpace, axes: Tuple[str, str], size: Tuple[int, int] = (80
     """The C-space as the HTML report shows it: titled with its counts only (the page
     says the rest)."""
     fig = pyplot_free_figure(size)
-    ax = fig.add_axes([0.1, 0.12, 0.86, 0.78])
+    ax = fig.add_axes([LEGEND_RIGHT[0], 0.12, LEGEND_RIGHT[2], 0.78])
     more = "" if cs.complete else "+"
     _plot_space(ax, cs, axes, title=f"{cs.n_components}{more} component(s), "
                                     f"{len(cs.singular_points)} singular point(s)")

@@ -14,6 +14,10 @@ DEFAULT_SIZE = (800, 600)
 COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf",
            "#bcbd22", "#7f7f7f", "#d62728")  # links, C-space components: one each, in turn
 STRESS = ("#d62728", "#9467bd")  # self-stress arrows: first and second column of λ
+# A self-stress as forces on the links: a bar pulled (tension) or pushed (compression), and
+# the force on a link that is not a two-force member (a plate, a slider's guide).
+TENSION, COMPRESSION, FORCE = "#1f5fbf", "#d62728", "#6a3d9a"
+LEGEND_SIZE = 8  # points: legends of every picture
 SINGULAR = "#d62728"  # singular points
 INK, LABEL, BASE = "black", "dimgray", "#dddddd"  # outlines, joint labels, the base
 DPI = 100  # pictures: a W×H figure is W×H pixels
