@@ -124,6 +124,17 @@ class Mechanism:
         """The file's numeric design: {symbol: value} for parameters that have one."""
         return {p.symbol: p.value for p in self.parameters if p.value is not None}
 
+    # Notebooks (docs/notebook.md): drawn by the reporters, imported only when asked for.
+    def _repr_html_(self) -> str:
+        from kcm_cli.report.notebook import mechanism_html
+
+        return mechanism_html(self)
+
+    def _repr_latex_(self) -> str:
+        from kcm_cli.report.notebook import mechanism_latex
+
+        return mechanism_latex(self)
+
 
 def pose_names(link: str) -> Tuple[str, str, str]:
     """The pose parameters (θ, x, y) of a mobile link, named after it (docs/format.md)."""

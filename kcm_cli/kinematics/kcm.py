@@ -47,6 +47,12 @@ class KCM:
         joint, k = self.rows[i]
         return kind_of(self.mechanism.joint(joint)).rows[k]
 
+    def _repr_latex_(self) -> str:
+        """The KCM as a column (Eq. 11), in a notebook (drawn by the reporters)."""
+        from kcm_cli.report.notebook import kcm_latex
+
+        return kcm_latex(self)
+
 
 def compile_kcm(mech: Mechanism) -> KCM:
     r"""The KCM of a mechanism: every joint's two constraint equations, in file order.

@@ -51,6 +51,12 @@ class CheckResult:
             return False
         return self.margin is None or self.margin >= min_margin
 
+    def _repr_html_(self) -> str:
+        """The verdict and each condition's distance, in a notebook (drawn by the reporters)."""
+        from kcm_cli.report.notebook import check_html
+
+        return check_html(self)
+
 
 def search_note(done: bool, best: Optional[Nearest], unreached: str) -> str:
     """What a search-based check says about itself: cut short, nothing reached, or nothing."""

@@ -344,6 +344,12 @@ class Condition:
         n1*pi``."""
         return tuple(r.text() for r in self.pose_relations)
 
+    def _repr_latex_(self) -> str:
+        """The compact design side, in a notebook (drawn by the reporters)."""
+        from kcm_cli.report.notebook import condition_latex
+
+        return condition_latex(self)
+
 
 @dataclass(frozen=True)
 class Analysis:
@@ -359,3 +365,14 @@ class Analysis:
     notes: Tuple[str, ...] = ()
     complete: bool = True
     links: Tuple[str, ...] = ()
+
+    def _repr_html_(self) -> str:
+        """A table of the conditions, in a notebook (drawn by the reporters)."""
+        from kcm_cli.report.notebook import analysis_html
+
+        return analysis_html(self)
+
+    def _repr_latex_(self) -> str:
+        from kcm_cli.report.notebook import analysis_latex
+
+        return analysis_latex(self)

@@ -39,6 +39,17 @@ def _modules():
         yield ".".join(parts), path
 
 
+# The one exception to "earlier stages never import report": a result class's notebook
+# repr (`_repr_html_`, `_repr_latex_`, …) may import the notebook reporters inside that
+# method, at display time (docs/notebook.md). Any other import there is still checked.
+NOTEBOOK_REPORTERS = "kcm_cli.report.notebook"
+
+
+def _is_repr(node) -> bool:
+    return isinstance(node, ast.FunctionDef) and node.name.startswith("_repr_") \
+        and node.name.endswith("_")
+
+
 def _is_type_checking(node) -> bool:
     test = node.test
     return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
@@ -51,8 +62,11 @@ def imports_of(module: str, path) -> list:
     package = module if path.name == "__init__.py" else module.rpartition(".")[0]
     out = []
 
-    def visit(node):
+    def visit(node, in_repr=False):
         for child in ast.iter_child_nodes(node):
+            if _is_repr(child):
+                visit(child, True)
+                continue
             if isinstance(child, ast.If) and _is_type_checking(child):
                 for sub in child.orelse:
                     visit(sub)
@@ -66,8 +80,9 @@ def imports_of(module: str, path) -> list:
                     name = ".".join(base + ([child.module] if child.module else []))
                 else:
                     name = child.module
-                out.append((name, child.lineno))
-            visit(child)
+                if not (in_repr and name == NOTEBOOK_REPORTERS):
+                    out.append((name, child.lineno))
+            visit(child, in_repr)
 
     visit(tree)
     return out
@@ -123,6 +138,19 @@ def test_the_rules_catch_a_wrong_import(tmp_path):
                    "    from kcm_cli.report import names\n")
     found = [n for n, _ in imports_of("kcm_cli.singular.bad", bad)]
     assert found == ["click", "kcm_cli.numeric.solve", "typing"]
+
+
+def test_the_notebook_exception_is_narrow(tmp_path):
+    """Only `_repr_*_` methods, and only the notebook reporters: anything else is flagged."""
+    bad = tmp_path / "bad.py"
+    bad.write_text("class A:\n"
+                   "    def _repr_html_(self):\n"
+                   "        from kcm_cli.report.notebook import x\n"
+                   "        from kcm_cli.report.text import y\n"
+                   "    def show(self):\n"
+                   "        from kcm_cli.report.notebook import z\n")
+    found = [n for n, _ in imports_of("kcm_cli.io.bad", bad)]
+    assert found == ["kcm_cli.report.text", "kcm_cli.report.notebook"]
 
 
 def test_reporting_loads_no_solver():
