@@ -423,7 +423,7 @@ def _draw_stress(ax, scene: Scene, lay: _Layout, obstacles: list,
                 if two:
                     other = loads[1 - k][0]
                     inward = (other - pt) / np.linalg.norm(other - pt)
-                    size = min(size, 0.4 * np.linalg.norm(other - pt))
+                    size = min(size, 0.3 * np.linalg.norm(other - pt))  # a gap between the two
                     tension = bar_stress(pt, force, other) == "tension"
                     colr = STRESS[1] if col else (TENSION if tension else COMPRESSION)
                     kinds.add("tension" if tension else "compression")

@@ -1,0 +1,152 @@
+"""The picture gallery of docs/gallery/, generated from the catalogue (mechanisms/*.yaml).
+
+For each mechanism: its drawing at the file's design (`kcm draw`), the witness of each
+condition with its self-stress drawn as forces (`kcm draw --witness`), and, for a 1-dof
+mechanism, its C-space (`kcm cspace`); then docs/gallery/README.md, the index. The pictures
+the other pages show (docs/rrrp_witness.png, docs/3rpr_witness.png,
+docs/fourbar_cspace_sweep.png) are written by the same code, so none goes stale.
+
+Usage (from anywhere)::
+
+    python docs/gallery.py                      # every catalogue file, into docs/gallery/
+    python docs/gallery.py rrrp fourbar --out /tmp/gallery --no-witness --no-cspace
+    python docs/gallery.py --docs-pictures      # also the three pictures of docs/*.md
+
+The witness search is seeded (seed 0): the same kcm draws the same pictures.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+ROOT = Path(__file__).resolve().parents[1]
+CATALOGUE = ROOT / "mechanisms"
+SIZE = (800, 600)
+
+
+def _analysis(mech, kcm, seconds: float):
+    from kcm_cli import Deadline
+    from kcm_cli.numeric.witness import attach_witnesses
+    from kcm_cli.singular.analyse import analyse
+
+    deadline = Deadline(seconds)
+    return attach_witnesses(analyse(mech, kcm=kcm, deadline=deadline), mech, kcm, deadline)
+
+
+def mechanism_pictures(name: str, out: Path, witness: bool = True, seconds: float = 120.0,
+                       cspace: bool = True) -> List[dict]:
+    """The pictures of one catalogue file, written into `out`: [{file, what}, …]."""
+    from kcm_cli import compile_kcm, load_mechanism, resolve_design
+    from kcm_cli.numeric import cspace as core
+    from kcm_cli.numeric.lambdified import NumericKCM
+    from kcm_cli.numeric.scene import configuration_scene, witness_scene
+    from kcm_cli.report.figures.cspace import save_cspace
+    from kcm_cli.report.figures.mechanism import save_scene
+
+    mech = load_mechanism(str(CATALOGUE / f"{name}.yaml"))
+    kcm = compile_kcm(mech)
+    design = resolve_design(mech, {})
+    made = []
+    path = out / f"{name}.png"
+    save_scene(configuration_scene(mech, design=design, kcm=kcm), str(path), SIZE)
+    made.append({"file": path.name, "what": f"`kcm draw mechanisms/{name}.yaml`"})
+    if cspace and not core.one_dof_problem(kcm.p, kcm.c):
+        cs = core.trace_cspace(NumericKCM(kcm), design)
+        axes = core.default_axes(cs)
+        path = out / f"{name}_cspace.png"
+        save_cspace(mech.name, cs, axes, str(path), SIZE)
+        made.append({"file": path.name,
+                     "what": f"`kcm cspace mechanisms/{name}.yaml` ({axes[0]} vs {axes[1]}): "
+                             f"{cs.n_components} component(s), "
+                             f"{len(cs.singular_points)} singular point(s)"})
+    if witness:
+        analysis = _analysis(mech, kcm, seconds)
+        for c in analysis.conditions:
+            if c.witness is None or not c.witness.found:
+                made.append({"file": None, "what": f"{c.id}: no witness found"})
+                continue
+            path = out / f"{name}_{c.id.replace('+', '_')}.png"
+            if len(path.name) > 80:  # corank-2 ids name three loops
+                path = out / f"{name}_condition{analysis.conditions.index(c) + 1}.png"
+            save_scene(witness_scene(mech, c, kcm=kcm), str(path), SIZE)
+            made.append({"file": path.name,
+                         "what": f"`kcm draw mechanisms/{name}.yaml --witness {c.id}`: "
+                                 f"{c.compact}"})
+    return made
+
+
+def docs_pictures(docs: Path = ROOT / "docs") -> List[Path]:
+    """The pictures docs/commands.md shows, as its transcripts make them."""
+    from kcm_cli import compile_kcm, load_mechanism, resolve_design
+    from kcm_cli.numeric.cspace import sweep_cspace
+    from kcm_cli.numeric.scene import witness_scene
+    from kcm_cli.report.figures.cspace import save_sweep
+    from kcm_cli.report.figures.mechanism import save_scene
+
+    written = []
+    for name, cid in (("rrrp", "loop-J0-J1-J2-J3"), ("3rpr", "loop-J1-J4-J7-J8-J5-J2")):
+        mech = load_mechanism(str(CATALOGUE / f"{name}.yaml"))
+        kcm = compile_kcm(mech)
+        c = next(c for c in _analysis(mech, kcm, 300.0).conditions if c.id == cid)
+        path = docs / f"{name}_witness.png"
+        save_scene(witness_scene(mech, c, kcm=kcm), str(path), SIZE)
+        written.append(path)
+    mech = load_mechanism(str(CATALOGUE / "fourbar.yaml"))
+    sw = sweep_cspace(mech, "l1", 1.0, 2.5, 4, design=resolve_design(mech, {}))
+    path = docs / "fourbar_cspace_sweep.png"
+    save_sweep(mech.name, sw, 1.0, 2.5, ("theta_crank", "theta_rocker"), str(path), (900, 750))
+    written.append(path)
+    return written
+
+
+def index(entries: Sequence[tuple]) -> str:
+    """docs/gallery/README.md: every picture with the command that draws it."""
+    lines = ["# Gallery", "",
+             "Generated by `python docs/gallery.py` from the catalogue (`mechanisms/*.yaml`); "
+             "do not edit by hand. Each picture is what the command under it writes. In the "
+             "witness drawings the self-stress is drawn as forces on the links: blue arrows "
+             "pointing out of a bar for tension, red arrows pointing into it for compression, "
+             "purple for the force on a link that is not a bar (λ is defined up to sign: "
+             "tensions and compressions may all swap).", ""]
+    for name, made in entries:
+        lines += [f"## {name}", ""]
+        for m in made:
+            if m["file"] is None:
+                lines += [f"- {m['what']}", ""]
+            else:
+                lines += [f"![{m['file']}]({m['file']})", "", m["what"], ""]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("names", nargs="*", help="catalogue files (default: all), e.g. rrrp")
+    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "gallery")
+    ap.add_argument("--no-witness", action="store_true", help="skip the witness drawings")
+    ap.add_argument("--no-cspace", action="store_true", help="skip the C-space pictures")
+    ap.add_argument("--docs-pictures", action="store_true",
+                    help="also write docs/rrrp_witness.png, 3rpr_witness.png, "
+                         "fourbar_cspace_sweep.png")
+    ap.add_argument("--timeout", type=float, default=120.0,
+                    help="seconds for each file's analysis and witnesses")
+    args = ap.parse_args(argv)
+    sys.path.insert(0, str(ROOT))
+    names = args.names or sorted(p.stem for p in CATALOGUE.glob("*.yaml"))
+    args.out.mkdir(parents=True, exist_ok=True)
+    entries = []
+    for name in names:
+        made = mechanism_pictures(name, args.out, witness=not args.no_witness,
+                                  seconds=args.timeout, cspace=not args.no_cspace)
+        entries.append((name, made))
+        print(f"{name}: {sum(1 for m in made if m['file'])} picture(s)")
+    (args.out / "README.md").write_text(index(entries), encoding="utf-8")
+    if args.docs_pictures:
+        for p in docs_pictures():
+            print(f"wrote {p.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
