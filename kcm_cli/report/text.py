@@ -412,13 +412,14 @@ def condition(c, parameters: Sequence[str] = ()):
         return _names.ordered_sstr(e, parameters)
 
     rows = [("compact", [c.compact], "bold")] if c.compact else []
+    # Each expression as JSON writes it (`--format json` has the same strings).
     if c.all_of is not None:
-        rows.append(("all of", [f"{show(e)} = 0" for e in c.all_of], ""))
+        rows.append(("all of", [f"{expr(e)} = 0" for e in c.all_of], ""))
     elif c.factors:
         rows.append(("any one of", [f"{show(f)} = 0" for f in c.factors], ""))
     if c.system is not None:
         rows.append(("system", [system_summary(c.system) + ":"]
-                     + [f"{show(e)} = 0" for e in c.system.equations]
+                     + [f"{expr(e)} = 0" for e in c.system.equations]
                      + ([f"({c.system.reason})"] if c.system.reason else []), ""))
     if c.dropped:
         rows.append(("dropped", [f"{show(f)}: {r}" for f, r in c.dropped], ""))
