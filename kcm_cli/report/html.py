@@ -23,6 +23,7 @@ from markupsafe import Markup
 from sympy.printing.str import StrPrinter
 
 from kcm_cli.deadline import Deadline, as_deadline
+from kcm_cli.report import names as _names
 
 MAX_FACTORS = 8  # factors rendered as formulas per condition; the rest listed as text
 MAX_LATEX = 400  # longer formulas are shown as text
@@ -62,7 +63,9 @@ def page(dossier, deadline: Optional[Deadline] = None) -> Page:
                       autoescape=select_autoescape(default=True, default_for_string=True),
                       trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     names = _html_names(dossier)
-    tex_names = {b.sign: r"\varepsilon_{" + b.joint + "}" for b in dossier.reduction.branches}
+    # The one subscript convention of every LaTeX output (report.names.latex_names).
+    tex_names = _names.latex_names(dossier.kcm.pose.links, dossier.kcm.mechanism,
+                                   dossier.reduction.branches)
     deadline = as_deadline(deadline)
     env.globals.update(
         css=Markup(CSS), max_factors=MAX_FACTORS, zip=zip, num=_num,
@@ -98,15 +101,15 @@ def formula(tex: str, alt: str, fontsize: int = 12,
     return _img(data, alt, "f") if data else _code(alt)
 
 
-def expr_formula(expr, tex_names: Mapping[sympy.Symbol, str], lhs: Optional[str] = None,
+def expr_formula(expr, tex_names: Mapping[str, str], lhs: Optional[str] = None,
                  rhs: Optional[str] = "0", deadline: Optional[Deadline] = None) -> Markup:
-    """`lhs = expr = rhs` as a formula image (`tex_names`: LaTeX names of symbols)."""
+    """`lhs = expr = rhs` as a formula image (`tex_names`: LaTeX names by symbol name; any
+    other symbol by `names.symbol_tex`)."""
     expr = sympy.sympify(expr)
     alt = (f"{lhs} = " if lhs else "") + str(expr) + (f" = {rhs}" if rhs is not None else "")
     if as_deadline(deadline).expired():  # not even the LaTeX: sympy.latex of a big one costs
         return _code(alt)
-    used = {s: n for s, n in tex_names.items() if s in expr.free_symbols}
-    tex = sympy.latex(expr, symbol_names=used)
+    tex = _names.latex(expr, tex_names)
     if lhs:
         tex = f"{lhs} = {tex}"
     if rhs is not None:
