@@ -99,3 +99,32 @@ def test_cspace_coinciding_branches_marked_and_legend_outside():
 
     r = FigureCanvasAgg(fig).get_renderer()
     assert not legend.get_window_extent(r).overlaps(ax.get_window_extent(r))
+
+
+def _witness_overlaps(name):
+    from kcm_cli.numeric.scene import witness_scene
+    from kcm_cli.numeric.witness import attach_witnesses
+    from kcm_cli.singular.analyse import analyse
+
+    mech = load_mechanism(str(CATALOGUE / f"{name}.yaml"))
+    kcm = compile_kcm(mech)
+    analysis = attach_witnesses(analyse(mech, kcm=kcm), mech, kcm)
+    drawn = {}
+    for c in analysis.conditions:
+        if c.witness is not None and c.witness.found:
+            drawn[c.id] = overlaps(figure_of(witness_scene(mech, c, kcm=kcm)))
+    assert drawn
+    return drawn
+
+
+@pytest.mark.parametrize("name", ["rrrp", "slider_crank", "fivebar"])
+def test_witness_labels_never_overlap(name):
+    assert all(v == [] for v in _witness_overlaps(name).values())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["3rpr", "3rrr"])
+def test_witness_labels_never_overlap_platforms(name):
+    """The 3-RPR's link5/link6 on the blocks and the 3-RRR's J8 of issue 11 (~30 s each)."""
+    drawn = _witness_overlaps(name)
+    assert len(drawn) == 5 and all(v == [] for v in drawn.values()), drawn
