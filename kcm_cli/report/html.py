@@ -72,6 +72,8 @@ def page(dossier, deadline: Optional[Deadline] = None) -> Page:
         assignments=_assignments, assumptions=_assumptions,
         uexpr=lambda e: unicode_expr(e, names),
         formula=lambda e, lhs=None, rhs="0": expr_formula(e, tex_names, lhs, rhs, deadline),
+        pose_formula=lambda r: _relation_formula(r, tex_names, deadline),
+        compact_formula=lambda c: _compact_formula(c, tex_names, deadline),
         not_computed=_not_computed, picture=_picture, witness_picture=_witness_picture,
         cspace_picture=_cspace_picture)
     text = env.get_template("report.html.j2").render(d=dossier)
@@ -115,6 +117,28 @@ def expr_formula(expr, tex_names: Mapping[str, str], lhs: Optional[str] = None,
     if rhs is not None:
         tex = f"{tex} = {rhs}"
     return formula(tex, alt, deadline=deadline)
+
+
+def _relation_formula(r, tex_names, deadline=None) -> Markup:
+    """A pose condition as the LaTeX output writes it (mathtext; its text if it can't)."""
+    from kcm_cli.report.latex import relation
+
+    try:
+        tex = relation(r, tex_names, amp="")
+    except TypeError:
+        return _code(r.text())
+    return formula(tex, r.text(), deadline=deadline)
+
+
+def _compact_formula(c, tex_names, deadline=None) -> Markup:
+    """A condition's compact design side as a formula (its text if mathtext can't)."""
+    from kcm_cli.report.latex import compact
+
+    try:
+        tex = compact(c.compact_form, tex_names)
+    except TypeError:
+        return _code(c.compact)
+    return formula(tex, c.compact, deadline=deadline) if tex else _code(c.compact)
 
 
 class _TokenPrinter(StrPrinter):

@@ -128,3 +128,35 @@ def test_witness_labels_never_overlap_platforms(name):
     """The 3-RPR's link5/link6 on the blocks and the 3-RRR's J8 of issue 11 (~30 s each)."""
     drawn = _witness_overlaps(name)
     assert len(drawn) == 5 and all(v == [] for v in drawn.values()), drawn
+
+
+def test_report_formulas_of_pose_conditions_and_condition():
+    from kcm_cli.report import names
+    from kcm_cli.report.html import _compact_formula, _relation_formula
+    from kcm_cli.singular.analyse import analyse
+
+    mech = load_mechanism(str(CATALOGUE / "fourbar.yaml"))
+    c = analyse(mech).conditions[0]
+    tex_names = names.latex_names(mech.mobile_links, mech)
+    imgs = [str(_relation_formula(r, tex_names)) for r in c.pose_relations]
+    assert all(i.startswith("<img") for i in imgs) and 'alt="theta_rocker = n3*pi"' in imgs[2]
+    assert str(_compact_formula(c, tex_names)).startswith('<img class="f" alt="l1 ± l2')
+
+
+@pytest.mark.slow
+def test_report_page_writes_pose_conditions_and_condition_as_formulas():
+    from kcm_cli.numeric.dossier import build_dossier
+    from kcm_cli.numeric.witness import attach_witnesses
+    from kcm_cli.report import render
+    from kcm_cli.singular.analyse import analyse
+
+    mech = load_mechanism(str(CATALOGUE / "fourbar.yaml"))
+    kcm = compile_kcm(mech)
+    a = attach_witnesses(analyse(mech, kcm=kcm), mech, kcm)
+    html = render("report", "html", build_dossier(mech, a, kcm=kcm)).html
+    import re
+
+    pose = re.search(r"<td>pose conditions</td><td>(.*?)</td>", html).group(1)
+    assert pose.count("<img") == 3 and 'alt="theta_rocker = n3*pi"' in pose
+    cond = re.search(r"<td>Grashof-type condition</td><td>(.*?)</td>", html).group(1)
+    assert cond.startswith("<img") and 'alt="l1 ± l2 ± l3 ± l4 = 0"' in cond
