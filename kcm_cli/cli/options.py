@@ -61,9 +61,9 @@ def status(message: str, quiet: bool = False):
     if quiet or not sys.stderr.isatty():
         yield None
         return
-    from rich.console import Console
+    from kcm_cli.report.text import console  # colour as --color/--no-color/NO_COLOR say
 
-    with Console(stderr=True).status(f"{message}…") as st:
+    with console(stderr=True).status(f"kcm: {message}…") as st:
         yield lambda label: st.update(f"kcm: {label}")
 
 
