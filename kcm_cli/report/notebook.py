@@ -78,7 +78,12 @@ def kcm_latex(kcm) -> str:
 def condition_latex(c, parameters: Sequence[str] = ()) -> str:
     """A condition's design side in its compact form (the ± sum of Eqs. 14, 19)."""
     names = {p: _names.symbol_tex(p) for p in parameters}
-    return "$$" + _latex.compact(c.compact_form, names) + "$$"
+    tex = _latex.compact(c.compact_form, names)
+    if not tex and c.system is not None:  # implicit, with nothing compact to say
+        from kcm_cli.report.text import system_summary
+
+        tex = "\\text{%s}" % _names.latex_escape(system_summary(c.system))
+    return "$$" + (tex or "\\text{%s}" % _names.latex_escape(c.id)) + "$$"
 
 
 def analysis_html(a) -> str:
