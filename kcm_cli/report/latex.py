@@ -254,16 +254,46 @@ def _part(p, names: Dict) -> str:
     raise TypeError(f"no LaTeX for compact part {p!r}")
 
 
+def _qualifier(w) -> str:
+    if isinstance(w, RestAssembles):
+        return _text(("and the rest (" + ", ".join(w.rest) + ") assembles")
+                     if w.rest else "and the joints off the loop hold")
+    raise TypeError(f"no LaTeX for qualifier {w!r}")
+
+
 def compact(cf: Compact, names: Dict) -> str:
-    """A condition's compact form: its parts joined by 'and', then its qualifiers."""
+    """A condition's compact form on one line: its parts joined by 'and', then its
+    qualifiers (for inline use: notebooks, the HTML page)."""
     out = " \\quad\\text{and}\\quad ".join(_part(p, names) for p in cf.parts)
     for w in cf.where:
-        if isinstance(w, RestAssembles):
-            out += ", \\quad " + _text(("and the rest (" + ", ".join(w.rest) + ") assembles")
-                                        if w.rest else "and the joints off the loop hold")
-        else:
-            raise TypeError(f"no LaTeX for qualifier {w!r}")
+        out += ", \\quad " + _qualifier(w)
     return out
+
+
+def compact_display(cf: Compact, names: Dict) -> str:
+    """The compact form for a displayed equation: one part per line (a `gathered`, "and"
+    leading the later lines; an implicit part one relation per line), so that a page's
+    width holds it."""
+    lines: List[str] = []
+    for p in cf.parts:
+        if isinstance(p, Implicit):
+            rel = [relation(r, names, amp="") for r in p.relations]
+            lines.append(_text("poses exist where ") + (rel[0] if rel else ""))
+            lines += ["\\text{and } " + r for r in rel[1:]]
+        else:
+            lines.append((_text("and ") if lines else "") + _part(p, names))
+    lines += [_qualifier(w) for w in cf.where]
+    if len(lines) <= 1:
+        return lines[0] if lines else ""
+    return "\\begin{gathered}\n" + " \\\\\n".join(lines) + "\n\\end{gathered}"
+
+
+def _breakable(tex: str) -> str:
+    """Inline math TeX can break at a page's edge: \\left( … \\right) groups are
+    unbreakable boxes, plain parentheses are not."""
+    for a, b in (("\\left(", "("), ("\\right)", ")"), ("\\left[", "["), ("\\right]", "]")):
+        tex = tex.replace(a, b)
+    return tex
 
 
 # Alternatives of one condition inside its numbered equation (a `cases`) when there are at
@@ -326,14 +356,15 @@ def _equation(label: str, body: str) -> List[str]:
 def _design_equation(c, names: Dict, order: Sequence[str], label: str) -> List[str]:
     """ONE numbered equation: the compact form; its alternatives in a `cases` beside it
     when few and short, else listed after the equation."""
-    head = compact(c.compact_form, names)
+    head = compact_display(c.compact_form, names)
     word, alts, what = _alternatives(c, names, order)
     if not alts:
         return _equation(label, head)
     same = len(alts) == 1 and c.all_of is None and c.system is None
     if same:
         return _equation(label, alts[0])
-    if len(alts) <= CASES_MAX and all(len(a) <= CASES_WIDTH for a in alts):
+    if len(alts) <= CASES_MAX and all(len(a) <= CASES_WIDTH for a in alts) \
+            and "gathered" not in head:
         rows = [a + " & \\text{%s}" % word for a in alts[:-1]] + [alts[-1] + " &"]
         body = ((head + ",\n\\quad\\text{i.e.}\\quad\n" if head else "")
                 + "\\begin{cases}\n" + " \\\\\n".join(rows) + "\n\\end{cases}")
@@ -343,12 +374,17 @@ def _design_equation(c, names: Dict, order: Sequence[str], label: str) -> List[s
         return _equation(label, body)
     lines = _equation(label, head or "\\text{%s}" % _names.latex_escape(
         what.split(",")[0] + " (below)"))
-    lines += ["\\noindent{\\small In full, \\eqref{%s} is %s:" % (label, _names.latex_escape(what)
-                                                                  if "$" not in what else what),
-              "\\begin{enumerate}\\setlength{\\itemsep}{0pt}"]
-    lines += ["  \\item $%s$%s" % (a, "" if i == len(alts) - 1 else f" \\ {word}")
-              for i, a in enumerate(alts)]
-    lines += ["\\end{enumerate}}"]
+    intro = "\\noindent{\\small In full, \\eqref{%s} is %s:" % (
+        label, _names.latex_escape(what) if "$" not in what else what)
+    if all(len(a) <= CASES_WIDTH for a in alts):
+        # Short ones: a paragraph, numbered, that wraps (32 sign choices take a few lines).
+        items = [f"({i})~${_breakable(a)}$" for i, a in enumerate(alts, 1)]
+        lines += [intro, (f"; {word} ").join(items) + ".\\par}"]
+    else:
+        lines += [intro, "\\begin{enumerate}\\setlength{\\itemsep}{0pt}"]
+        lines += ["  \\item $%s$%s" % (_breakable(a), "" if i == len(alts) - 1 else f" \\ {word}")
+                  for i, a in enumerate(alts)]
+        lines += ["\\end{enumerate}}"]
     if c.system is not None and c.system.reason:
         lines.append(_comment(c.system.reason))
     return lines
@@ -357,8 +393,8 @@ def _design_equation(c, names: Dict, order: Sequence[str], label: str) -> List[s
 def _pose_rows(c, names: Dict) -> List[str]:
     rows = [relation(r, names) for r in c.pose_relations]
     ints = [f"n_{{{r.index}}}" for r in c.pose_relations if isinstance(r, AngleRelation)]
-    if ints:
-        rows[-1] += " \\qquad " + ", ".join(dict.fromkeys(ints)) + _text(" integers")
+    if ints:  # a row of its own: appended to the last one it runs past the margin
+        rows.append("& " + ", ".join(dict.fromkeys(ints)) + _text(" integers"))
     return rows
 
 
@@ -397,9 +433,9 @@ def condition(c, names: Optional[Dict] = None, view: str = "grashof",
             lines += _equation(label, "\\begin{aligned}\n" + " \\\\\n".join(_pose_rows(c, names))
                                + "\n\\end{aligned}")
             lines += ["\\noindent for the designs with", "\\begin{equation*}",
-                      compact(c.compact_form, names), "\\end{equation*}"]
+                      compact_display(c.compact_form, names), "\\end{equation*}"]
         else:
-            lines += _equation(label, compact(c.compact_form, names))
+            lines += _equation(label, compact_display(c.compact_form, names))
         return "\n".join(lines + _witness_comment(c))
     for f, r in c.dropped:
         lines.append(_comment(f"dropped {f}: {r}"))

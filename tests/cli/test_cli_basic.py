@@ -382,7 +382,8 @@ def test_conditions_text_and_latex():
     assert tex.count("\\begin{equation}") == len(a.conditions) and "\\begin{align}" not in tex
     # Pose conditions are LaTeX (not comments), with the links' subscripts.
     assert "\\theta_{1} &= \\theta_{2} + n_{1} \\pi" in tex and "% pose" not in tex
-    assert "l_{1} = 0 \\quad\\text{and}\\quad l_{2} = 0" in tex
+    # Several parts: one per line of a `gathered`, "and" leading the later ones.
+    assert "l_{1} = 0 \\\\\n\\text{and }l_{2} = 0" in tex
     # The singular view leads with the pose side: pose conditions before the design.
     sing = render("conditions", "latex", a, view="singular")
     assert sing.index("\\theta_{1} &=") < sing.index("d_{0} \\pm l_{1}")

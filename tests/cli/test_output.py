@@ -130,8 +130,12 @@ def test_latex_3rpr_standalone_structure(capsys):
     body = body.replace("\\{", "").replace("\\}", "")
     assert body.count("{") == body.count("}")
     assert not re.search(r"[^\x00-\x7f]", body), "non-ASCII outside comments (pdflatex)"
+    assert not re.search(r"[\x00-\x09\x0b-\x1f]", tex), "a control character (a lost backslash)"
+    # Long sums of the implicit and corank-2 conditions: one part per line.
+    assert "\\begin{gathered}" in tex
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("pdflatex") is None, reason="no pdflatex installed")
 def test_latex_3rpr_standalone_compiles(tmp_path, capsys):
     code, tex, _ = kcm(capsys, "grashof", str(CATALOGUE / "3rpr.yaml"), "--format", "latex",
@@ -141,6 +145,8 @@ def test_latex_3rpr_standalone_compiles(tmp_path, capsys):
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout[-2000:]
     assert (tmp_path / "g.pdf").is_file()
+    log = (tmp_path / "g.log").read_text(encoding="latin-1")
+    assert "Undefined control sequence" not in log and "Missing $" not in log
 
 
 def test_latex_names_of_the_file(tmp_path, capsys):
