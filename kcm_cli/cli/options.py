@@ -61,9 +61,9 @@ def status(message: str, quiet: bool = False):
     if quiet or not sys.stderr.isatty():
         yield None
         return
-    from rich.console import Console
+    from kcm_cli.report.text import console  # colour as --color/--no-color/NO_COLOR say
 
-    with Console(stderr=True).status(f"{message}…") as st:
+    with console(stderr=True).status(f"kcm: {message}…") as st:
         yield lambda label: st.update(f"kcm: {label}")
 
 
@@ -71,6 +71,8 @@ def status(message: str, quiet: bool = False):
 
 
 def format_option(f):
+    """``--format text|json|latex``, and ``--standalone`` for LaTeX documents."""
+    f = standalone_option(f)
     return click.option("--format", "fmt", type=click.Choice(FORMATS), default="text",
                         show_default=True, help="Output format.")(f)
 
@@ -78,6 +80,40 @@ def format_option(f):
 def text_or_json_option(f):
     return click.option("--format", "fmt", type=click.Choice(["text", "json"]),
                         default="text", show_default=True, help="Output format.")(f)
+
+
+def _set_full(ctx, param, full):
+    if full:
+        from kcm_cli import report
+
+        report.configure(full=True)
+    return full
+
+
+def full_option(f):
+    """``--full``: over-long expressions whole on a terminal too (a pipe always gets them
+    whole); the command does not see it."""
+    return click.option("--full", is_flag=True, expose_value=False, callback=_set_full,
+                        help="Print every expression whole on a terminal too (there, "
+                             "expressions over 400 characters are shortened, with their "
+                             "size; into a pipe or file they are always whole).")(f)
+
+
+def _set_standalone(ctx, param, on):
+    if on:
+        from kcm_cli import report
+
+        report.configure(standalone=True)
+    return on
+
+
+def standalone_option(f):
+    """``--standalone``: LaTeX output as a whole document (the command does not see it)."""
+    return click.option("--standalone", is_flag=True, expose_value=False,
+                        callback=_set_standalone,
+                        help="With --format latex: a whole document pdflatex compiles "
+                             "(preamble with amsmath and amssymb, \\begin{document} … "
+                             "\\end{document}) instead of fragments to paste.")(f)
 
 
 def _start_deadline(ctx, param, seconds):

@@ -42,6 +42,7 @@ class Parameter:
     nonzero: bool = False
     angle: bool = False  # enters only through sin/cos (α, β of the 3-RPR)
     where: Optional[Where] = field(default=None, compare=False)
+    latex: str = field(default="", compare=False)  # the file's LaTeX name ("": derived)
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,7 @@ class Link:
     name: str
     description: str = ""
     where: Optional[Where] = field(default=None, compare=False)
+    latex: str = field(default="", compare=False)  # LaTeX subscript of θ, x, y ("": derived)
 
 
 Vec = Tuple[sympy.Expr, sympy.Expr]
@@ -121,6 +123,17 @@ class Mechanism:
     def values(self) -> dict:
         """The file's numeric design: {symbol: value} for parameters that have one."""
         return {p.symbol: p.value for p in self.parameters if p.value is not None}
+
+    # Notebooks (docs/notebook.md): drawn by the reporters, imported only when asked for.
+    def _repr_html_(self) -> str:
+        from kcm_cli.report.notebook import mechanism_html
+
+        return mechanism_html(self)
+
+    def _repr_latex_(self) -> str:
+        from kcm_cli.report.notebook import mechanism_latex
+
+        return mechanism_latex(self)
 
 
 def pose_names(link: str) -> Tuple[str, str, str]:

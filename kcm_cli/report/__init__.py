@@ -55,6 +55,20 @@ REGISTRY.update({kind: {"text": f"lines:{kind}", "json": f"jsonout:{kind}"}
 REGISTRY["drawing"] = {"text": "lines:drawing"}
 REGISTRY["report"] = {"html": "html:page", "text": "lines:report_written"}
 
+# How text is written, set once by the command line (`kcm --color/--no-color`, `--full`):
+# `color` None follows the output (styles on a terminal only, none when NO_COLOR is set);
+# `full` prints over-long expressions whole on a terminal too (a pipe always gets them whole).
+# `standalone` wraps LaTeX output in a compilable document (`latex.standalone`).
+SETTINGS = {"color": None, "full": False, "standalone": False}
+
+
+def configure(**settings) -> None:
+    """Set how text is written (`SETTINGS`); unknown names are an error."""
+    unknown = set(settings) - set(SETTINGS)
+    if unknown:
+        raise TypeError(f"unknown report settings: {', '.join(sorted(unknown))}")
+    SETTINGS.update(settings)
+
 
 @dataclass(frozen=True)
 class Overview:
@@ -139,12 +153,16 @@ def write(fmt: str, document, file=None) -> None:
     file = file or sys.stdout
     if fmt == "json":
         file.write(dumps(document) + "\n")
+    elif fmt == "latex" and SETTINGS["standalone"]:
+        from kcm_cli.report.latex import standalone
+
+        file.write(standalone(document))
     elif fmt == "latex" or isinstance(document, str):  # plain lines are written as they are
         file.write(document if document.endswith("\n") else document + "\n")
     else:
-        from kcm_cli.report.text import console
+        from kcm_cli.report.text import print_text
 
-        console(file).print(document)
+        print_text(document, file)
     file.flush()
 
 

@@ -155,8 +155,8 @@ class AngleRelation:
     def text(self) -> str:
         lhs = pose_names(self.link)[0]
         n = f"n{self.index}*{sympy.sstr(self.period)}"
-        if self.other is None:
-            return f"{lhs} = {sympy.sstr(self.offset)} + {n}"
+        if self.other is None:  # an offset of 0 is not written ("theta = n3*pi")
+            return f"{lhs} = {n}" if self.offset == 0 else f"{lhs} = {sympy.sstr(self.offset)} + {n}"
         return f"{lhs} = {pose_names(self.other)[0]}{_plus(self.offset)} + {n}"
 
 
@@ -344,6 +344,12 @@ class Condition:
         n1*pi``."""
         return tuple(r.text() for r in self.pose_relations)
 
+    def _repr_latex_(self) -> str:
+        """The compact design side, in a notebook (drawn by the reporters)."""
+        from kcm_cli.report.notebook import condition_latex
+
+        return condition_latex(self)
+
 
 @dataclass(frozen=True)
 class Analysis:
@@ -359,3 +365,14 @@ class Analysis:
     notes: Tuple[str, ...] = ()
     complete: bool = True
     links: Tuple[str, ...] = ()
+
+    def _repr_html_(self) -> str:
+        """A table of the conditions, in a notebook (drawn by the reporters)."""
+        from kcm_cli.report.notebook import analysis_html
+
+        return analysis_html(self)
+
+    def _repr_latex_(self) -> str:
+        from kcm_cli.report.notebook import analysis_latex
+
+        return analysis_latex(self)
