@@ -1,0 +1,350 @@
+"""What one design can do: its cell of the design space, read off its traced C-space.
+
+`cell_of` traces the C-space of a 1-dof design (`numeric.cspace.trace_cspace`) and reads,
+on every connected component, the motion of every joint:
+
+- an R joint's relative angle θ₊ − θ₋ (FORMAT.md's plus and minus links; the base's θ is
+  0) either *turns* (covers the whole circle on that component) or sweeps an arc
+  [lo, hi], lo ≤ hi, hi − lo < 2π, lo in [−π, π);
+- a P joint's slide s = (P_block − P_guide) · w (w the unit slide direction in the
+  world) runs over [lo, hi].
+
+The swept set of a continuous curve is the union of the short arcs between its
+consecutive points (the trace steps 0.05 rad at most), so an angle turns exactly when
+those arcs cover the circle; otherwise the range is the complement of the largest gap.
+This is the generalised Grashof class of the design: the four-bar's is named after
+Barker (`barker_name`), from the motion computed here, not from Barker's formula.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from kcm_cli.deadline import Deadline
+from kcm_cli.io.model import JointType, Mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.numeric.poses import TWO_PI
+
+# Bins of the circle when the arcs swept between consecutive points are united: an
+# uncovered bin is a gap in the motion.
+_BINS = 7200
+
+
+@dataclass(frozen=True)
+class Motion:
+    """How one joint moves on one component of the C-space."""
+
+    joint: str
+    type: str  # "R" or "P"
+    turns: bool  # R: the relative angle covers the full circle (always False for P)
+    range: Optional[Tuple[float, float]] = None  # None when it turns
+
+    def contains_angle(self, a: float) -> bool:
+        """Whether some a + 2πk lies in the range (always, when the joint turns)."""
+        if self.turns:
+            return True
+        lo, hi = self.range
+        k = math.ceil((lo - a) / TWO_PI)
+        return a + TWO_PI * k <= hi
+
+
+@dataclass(frozen=True)
+class CellComponent:
+    """One connected component of the C-space and every joint's motion on it."""
+
+    motions: Tuple[Motion, ...]
+    points: int = 0  # traced configurations on it
+
+    def motion(self, joint: str) -> Motion:
+        return next(m for m in self.motions if m.joint == joint)
+
+
+@dataclass(frozen=True)
+class Cell:
+    """The cell of one design: does it assemble, into how many pieces does its C-space
+    fall, and what does every joint do on each (`kcm check`'s `cell`, the atlas' rows)."""
+
+    mechanism: str
+    design: Dict[str, float]
+    assembles: bool
+    components: Tuple[CellComponent, ...]
+    singular: bool = False  # a singular configuration was found on the C-space
+    traced: bool = True  # False when the mechanism is not 1-dof (nothing is traced)
+    complete: bool = True
+    notes: Tuple[str, ...] = field(default=())
+    label: Optional[str] = None  # Barker's name, for a four-bar
+
+    @property
+    def n_components(self) -> int:
+        return len(self.components)
+
+    def signature(self) -> Tuple:
+        """What two designs of one cell share: assembly, component count, and per
+        component (sorted) which joints turn; the label too."""
+        comps = sorted(tuple(m.turns for m in c.motions) for c in self.components)
+        return (self.assembles, self.traced, len(self.components), tuple(comps), self.label)
+
+
+# ---------------------------------------------------------------------------------------
+# Reading a motion off points
+
+
+def angle_motion(curves: Sequence[np.ndarray], closed: Sequence[bool]) -> Tuple[bool, Optional[Tuple[float, float]]]:
+    """(turns, range) of an angle sampled along the curves of one component.
+
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> angle_motion([t], [True])
+    (True, None)
+    >>> turns, (lo, hi) = angle_motion([0.3 + 0.5 * np.sin(t)], [True])
+    >>> turns, round(lo, 3), round(hi, 3)
+    (False, -0.2, 0.8)
+    """
+    covered = np.zeros(_BINS, dtype=bool)
+    values = []
+    for a, c in zip(curves, closed):
+        a = np.asarray(a, float)
+        if len(a) == 0:
+            continue
+        values.append(a)
+        nxt = np.roll(a, -1) if c else a[1:]
+        cur = a if c else a[:-1]
+        d = np.mod(nxt - cur + math.pi, TWO_PI) - math.pi
+        start = np.where(d >= 0, cur, cur + d)
+        i0 = np.floor(np.mod(start, TWO_PI) / TWO_PI * _BINS).astype(int)
+        n = np.ceil(np.abs(d) / TWO_PI * _BINS).astype(int) + 1
+        for s, k in zip(i0, n):
+            idx = (s + np.arange(k)) % _BINS
+            covered[idx] = True
+        covered[np.floor(np.mod(a, TWO_PI) / TWO_PI * _BINS).astype(int) % _BINS] = True
+    if not values:
+        return False, None
+    if covered.all():
+        return True, None
+    # The largest run of uncovered bins (cyclically): the motion is its complement.
+    free = ~covered
+    k0 = int(np.argmin(free))  # a covered bin: start there so that no run wraps
+    f = np.roll(free, -k0)
+    best, best_at, run, at = 0, 0, 0, 0
+    for i, v in enumerate(f):
+        if v:
+            if run == 0:
+                at = i
+            run += 1
+            if run > best:
+                best, best_at = run, at
+        else:
+            run = 0
+    gap_mid = ((best_at + best / 2.0 + k0) % _BINS) / _BINS * TWO_PI
+    allv = np.concatenate(values)
+    shifted = gap_mid + np.mod(allv - gap_mid, TWO_PI)  # in (gap, gap + 2π)
+    lo, hi = float(shifted.min()), float(shifted.max())
+    k = math.floor((lo + math.pi) / TWO_PI)
+    lo, hi = lo - TWO_PI * k, hi - TWO_PI * k
+    return False, (lo, hi)
+
+
+class JointReader:
+    """Each joint's coordinate along a C-space: R joints θ₊ − θ₋, P joints the slide."""
+
+    def __init__(self, num: NumericKCM):
+        from kcm_cli.numeric.geometry import Geometry
+
+        self.num = num
+        mech = num.kcm.mechanism
+        self.mech = mech
+        names = list(num.kcm.pose.names)
+        self.joints = mech.joints
+
+        def theta(link):
+            return None if link == mech.base else names.index(num.kcm.pose.theta(link).name)
+
+        self._theta = {j.name: (theta(j.plus), theta(j.minus)) for j in mech.joints
+                       if j.type == JointType.R}
+        self._geometry = Geometry(num.kcm) if any(j.type == JointType.P
+                                                  for j in mech.joints) else None
+
+    def relative_angle(self, joint: str, P: np.ndarray) -> np.ndarray:
+        ip, im = self._theta[joint]
+        a = P[:, ip] if ip is not None else np.zeros(len(P))
+        b = P[:, im] if im is not None else np.zeros(len(P))
+        return a - b
+
+    def slides(self, P: np.ndarray, delta: np.ndarray) -> Dict[str, np.ndarray]:
+        from kcm_cli.numeric.geometry import slider_roles
+
+        out: Dict[str, List[float]] = {j.name: [] for j in self.joints if j.type == JointType.P}
+        if not out:
+            return {}
+        for u in P:
+            for jp in self._geometry.places(u, delta):
+                if jp.type == JointType.P:
+                    _, _, pb, pg, w = slider_roles(self.mech, jp)
+                    out[jp.name].append(float((pb - pg) @ w))
+        return {k: np.array(v) for k, v in out.items()}
+
+
+def motions(reader: JointReader, curves, delta: np.ndarray) -> Tuple[Motion, ...]:
+    """Every joint's motion over the curves (points, closed) of one component."""
+    pts = [c.points for c in curves]
+    closed = [c.closed for c in curves]
+    slides: Dict[str, List[np.ndarray]] = {}
+    for P in pts:
+        for k, v in reader.slides(P, delta).items():
+            slides.setdefault(k, []).append(v)
+    out = []
+    for j in reader.joints:
+        if j.type == JointType.R:
+            turns, rng = angle_motion([reader.relative_angle(j.name, P) for P in pts], closed)
+            out.append(Motion(j.name, "R", turns, rng))
+        else:
+            v = np.concatenate(slides[j.name]) if slides.get(j.name) else np.zeros(0)
+            rng = (float(v.min()), float(v.max())) if len(v) else None
+            out.append(Motion(j.name, "P", False, rng))
+    return tuple(out)
+
+
+# ---------------------------------------------------------------------------------------
+# The cell of one design
+
+
+def cell_of(num: NumericKCM, design: Optional[Dict] = None, n_values: int = 8,
+            deadline: Optional[Deadline] = None, reader: Optional[JointReader] = None,
+            name: bool = True) -> Cell:
+    """The cell of a design (file values overridden by `design`): trace its C-space and
+    read every joint's motion per component; a four-bar's cell is named after Barker.
+
+    >>> from pathlib import Path
+    >>> import kcm_cli
+    >>> from kcm_cli.io.loader import load_mechanism
+    >>> from kcm_cli.kinematics.kcm import compile_kcm
+    >>> mech = load_mechanism(Path(kcm_cli.__file__).parents[1] / "mechanisms" / "fourbar.yaml")
+    >>> c = cell_of(NumericKCM(compile_kcm(mech)))
+    >>> c.label, c.n_components, [m.turns for m in c.components[0].motions]
+    ('crank-rocker', 2, [True, True, True, False])
+    """
+    from kcm_cli.numeric.cspace import one_dof_problem, trace_cspace
+
+    mech = num.kcm.mechanism
+    delta = num.design_vector(design)
+    design_out = {p.name: float(v) for p, v in zip(mech.parameters, delta)}
+    why = one_dof_problem(num.p, num.c)
+    if why:
+        from kcm_cli.numeric.assembly import solve_all
+
+        sols = solve_all(num, delta, {}, starts=24, seed=0) if num.p else []
+        return Cell(mech.name, design_out, bool(sols), (), traced=False,
+                    notes=(f"the motion is not traced: {why}",))
+    cs = trace_cspace(num, design, n_values=n_values, deadline=deadline)
+    reader = reader or JointReader(num)
+    comps = []
+    for group in cs.components:
+        curves = [cs.curves[i] for i in group]
+        comps.append(CellComponent(motions(reader, curves, delta),
+                                   sum(len(c.points) for c in curves)))
+    cell = Cell(mech.name, design_out, bool(cs.curves), tuple(comps),
+                singular=bool(cs.singular_points), complete=cs.complete, notes=cs.notes)
+    if name:
+        label = barker_name(mech, num, cell, cs, delta)
+        if label:
+            cell = dataclasses.replace(cell, label=label)
+    return cell
+
+
+# ---------------------------------------------------------------------------------------
+# The four-bar: Barker's names, from the computed motion
+
+
+def fourbar_roles(mech: Mechanism) -> Optional[Tuple[str, str, str, str]]:
+    """(input joint, output joint, input–coupler joint, output–coupler joint) of a 4R
+    four-bar: four links, four R joints in one loop, two of them on the base. The input is
+    the base joint that comes first in the file."""
+    if len(mech.links) != 4 or len(mech.joints) != 4:
+        return None
+    if any(j.type != JointType.R for j in mech.joints):
+        return None
+    on_base = [j for j in mech.joints if mech.base in (j.plus, j.minus)]
+    if len(on_base) != 2:
+        return None
+
+    def other(j):
+        return j.minus if j.plus == mech.base else j.plus
+
+    a, c = other(on_base[0]), other(on_base[1])
+    if a == c:
+        return None
+    rest = [j for j in mech.joints if j not in on_base]
+    coupler = {l.name for l in mech.links} - {mech.base, a, c}
+    if len(coupler) != 1:
+        return None
+    b = coupler.pop()
+    ja = next((j for j in rest if {j.plus, j.minus} == {a, b}), None)
+    jc = next((j for j in rest if {j.plus, j.minus} == {c, b}), None)
+    if ja is None or jc is None:
+        return None
+    return on_base[0].name, on_base[1].name, ja.name, jc.name
+
+
+def _frame_angles(num: NumericKCM, roles, P: np.ndarray, delta) -> Tuple[np.ndarray, np.ndarray]:
+    """The input's and the output's angles measured from the frame line directed from the
+    input's ground pivot to the output's (Barker's convention)."""
+    from kcm_cli.numeric.geometry import Geometry
+
+    g = Geometry(num.kcm)
+    ji, jo, ja, jc = roles
+    names = [j.name for j in num.kcm.mechanism.joints]
+    a_in, a_out = [], []
+    for u in P:
+        pl = g.places(u, delta)
+        O_a, O_c = pl[names.index(ji)].p_plus, pl[names.index(jo)].p_plus
+        A, B = pl[names.index(ja)].p_plus, pl[names.index(jc)].p_plus
+        f = O_c - O_a
+        base = math.atan2(f[1], f[0])
+        a_in.append(math.atan2(A[1] - O_a[1], A[0] - O_a[0]) - base)
+        a_out.append(math.atan2(B[1] - O_c[1], B[0] - O_c[0]) - base)
+    return np.array(a_in), np.array(a_out)
+
+
+def _rocker_kind(turns: bool, rng) -> str:
+    """'0' or 'π' for a rocker whose range contains 0 or π (the nearer to its middle when
+    it contains both)."""
+    m = Motion("", "R", turns, rng)
+    has0, hasp = m.contains_angle(0.0), m.contains_angle(math.pi)
+    if has0 != hasp:
+        return "0" if has0 else "π"
+    mid = 0.5 * (rng[0] + rng[1])
+    return "0" if math.cos(mid) >= 0 else "π"
+
+
+def barker_name(mech: Mechanism, num: NumericKCM, cell: Cell, cs, delta) -> Optional[str]:
+    """Barker's name of a four-bar's cell, from its traced motion (None for other
+    mechanisms): which of input and output turn fully, how many components the C-space
+    has, whether it has a singular (change) point, and for a non-Grashof double rocker
+    whether each rocker's range, measured from the frame line, contains 0 or π."""
+    roles = fourbar_roles(mech)
+    if roles is None or not cell.traced:
+        return None
+    if not cell.assembles:
+        return "does not assemble"
+    P_all = []
+    closed = []
+    for c in cs.curves:
+        P_all.append(c.points)
+        closed.append(c.closed)
+    ins, outs = [], []
+    for P in P_all:
+        a, b = _frame_angles(num, roles, P, delta)
+        ins.append(a)
+        outs.append(b)
+    in_turns, in_rng = angle_motion(ins, closed)
+    out_turns, out_rng = angle_motion(outs, closed)
+    grashof = cell.n_components >= 2 or cell.singular or in_turns or out_turns
+    if grashof:
+        kind = {(True, True): "crank-crank", (True, False): "crank-rocker",
+                (False, True): "rocker-crank",
+                (False, False): "Grashof double rocker"}[(in_turns, out_turns)]
+        return ("change-point " + kind) if cell.singular else kind
+    return f"{_rocker_kind(in_turns, in_rng)}-{_rocker_kind(out_turns, out_rng)} double rocker"
