@@ -7,7 +7,7 @@ or usage, 3 out of time budget. Only this stage imports click; the pipeline neve
 
 Modules: `options` (shared options, their parsing, exit statuses), `basic` (graph,
 equations, jacobian, schema, analyze), `singular` (grashof, singular), `design` (check,
-assemble), `pictures` (draw, cspace, report).
+assemble), `pictures` (draw, cspace, report), `atlas` (atlas).
 """
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ import click
 
 from kcm_cli.cli.options import Exit, Status
 
-COMMAND_MODULES = ("basic", "design", "pictures", "singular")
+COMMAND_MODULES = ("basic", "design", "pictures", "singular", "atlas")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

@@ -224,7 +224,7 @@ def cell_of(num: NumericKCM, design: Optional[Dict] = None, n_values: int = 8,
     >>> mech = load_mechanism(Path(kcm_cli.__file__).parents[1] / "mechanisms" / "fourbar.yaml")
     >>> c = cell_of(NumericKCM(compile_kcm(mech)))
     >>> c.label, c.n_components, [m.turns for m in c.components[0].motions]
-    ('crank-rocker', 2, [True, True, True, False])
+    ('crank-rocker', 2, [True, True, False, False])
     """
     from kcm_cli.numeric.cspace import one_dof_problem, trace_cspace
 

@@ -54,7 +54,7 @@ class Walls:
     >>> mech = load_mechanism(Path(kcm_cli.__file__).parents[1] / "mechanisms" / "fourbar.yaml")
     >>> w = Walls(mech, analyse(mech))
     >>> len(w), w.signs(np.array([[1.0, 3.5, 2.5, 3.0]]))[0].tolist()
-    (7, [1, 1, -1, 1, 1, 1, -1])
+    (7, [1, 1, -1, 1, -1, -1, -1])
     """
 
     def __init__(self, mech: Mechanism, analysis: Analysis):

@@ -32,6 +32,8 @@ sweep      (sweep, path)                      `kcm cspace --sweep` (text, json)
 drawing    (path, size, scene, witness)       `kcm draw` (text: the picture written)
 report     (dossier, deadline) / (page, path) `kcm report` (html: the `Page`; text: the
                                               line saying it was written)
+atlas      (atlas, path)                      `kcm atlas` (text, json; report.atlas)
+designs    (batch)                            `kcm check --designs` (text: CSV, json)
 ========== ================================== ===========================================
 """
 from __future__ import annotations
@@ -53,6 +55,8 @@ REGISTRY = {kind: {fmt: f"{_MODULES[fmt]}:{kind}" for fmt in FORMATS} for kind i
 REGISTRY.update({kind: {"text": f"lines:{kind}", "json": f"jsonout:{kind}"}
                  for kind in NUMERIC_KINDS})
 REGISTRY["drawing"] = {"text": "lines:drawing"}
+REGISTRY["atlas"] = {"text": "atlas:lines", "json": "atlas:atlas_json"}
+REGISTRY["designs"] = {"text": "atlas:designs_csv", "json": "atlas:designs_json"}
 REGISTRY["report"] = {"html": "html:page", "text": "lines:report_written"}
 
 

@@ -1,0 +1,171 @@
+"""Words and JSON for cells (`kcm check`'s `cell`), atlases (`kcm atlas`) and design batches
+(`kcm check --designs`): result objects of `numeric.cell`, `numeric.atlas`, `numeric.batch`
+in, text and JSON-ready dicts out (docs/json.md, "cell", "atlas", "designs").
+"""
+from __future__ import annotations
+
+from typing import Dict, List, Optional
+
+from kcm_cli.report.jsonout import number
+
+
+def _num(x: float) -> str:
+    s = f"{x:.3g}" if abs(x) >= 1e-12 else "0"
+    return s.replace("-", "−")
+
+
+def motion_words(m) -> str:
+    """'J0 turns fully', 'J3 rocks in [−0.42, 1.17]', 'J4 slides in [0.3, 2.1]'."""
+    if m.type == "P":
+        if m.range is None:
+            return f"{m.joint} does not move"
+        return f"{m.joint} slides in [{_num(m.range[0])}, {_num(m.range[1])}]"
+    if m.turns:
+        return f"{m.joint} turns fully"
+    return f"{m.joint} rocks in [{_num(m.range[0])}, {_num(m.range[1])}]"
+
+
+def cell_summary(cell) -> str:
+    """The cell in a few words: its label (four-bar) or which joints turn, and how many
+    components its C-space has."""
+    if cell is None:
+        return "not traced (time budget)"
+    if not cell.assembles:
+        return "does not assemble"
+    if not cell.traced:
+        return "assembles (motion not traced: not 1-dof)"
+    n = cell.n_components
+    turning = sorted({m.joint for c in cell.components for m in c.motions if m.turns})
+    head = cell.label or (("turns: " + ", ".join(turning)) if turning else "no joint turns")
+    extra = ", singular point" if cell.singular else ""
+    return f"{head} ({n} component{'s' if n != 1 else ''}{extra})"
+
+
+def class_key(cell) -> str:
+    """What a map colours by: the label, or which joints turn and how many components."""
+    if cell is None:
+        return "not traced"
+    if not cell.assembles:
+        return "does not assemble"
+    if cell.label:
+        return cell.label
+    return cell_summary(cell)
+
+
+def cell_lines(cell, indent: str = "") -> List[str]:
+    """The cell of `kcm check`: its class, then per component what every joint does."""
+    if cell is None:
+        return [indent + "cell: not traced (the time budget ran out)"]
+    lines = [indent + f"cell: {cell_summary(cell)}"]
+    if cell.assembles and cell.traced:
+        for k, c in enumerate(cell.components, 1):
+            lines.append(indent + f"  component {k}: "
+                         + "; ".join(motion_words(m) for m in c.motions))
+    for note in cell.notes:
+        lines.append(indent + f"  note: {note}")
+    return lines
+
+
+def cell_json(cell) -> Optional[Dict]:
+    """The `cell` contract of docs/json.md: assembles, and per connected component every R
+    joint's relative angle θ₊ − θ₋ ({"turns": true} or {"turns": false, "range": [lo, hi]},
+    radians, lo ≤ hi, hi − lo < 2π) and every P joint's slide range."""
+    if cell is None:
+        return None
+    comps = []
+    for c in cell.components:
+        joints, slides = {}, {}
+        for m in c.motions:
+            if m.type == "R":
+                joints[m.joint] = ({"turns": True} if m.turns else
+                                   {"turns": False, "range": [number(m.range[0]),
+                                                              number(m.range[1])]})
+            else:
+                slides[m.joint] = (None if m.range is None else
+                                   [number(m.range[0]), number(m.range[1])])
+        entry = {"joints": joints}
+        if slides:
+            entry["slides"] = slides
+        comps.append(entry)
+    out = {"assembles": cell.assembles, "components": comps}
+    if cell.label:
+        out["label"] = cell.label
+    out["singular"] = cell.singular
+    out["traced"] = cell.traced
+    out["complete"] = cell.complete
+    if cell.notes:
+        out["notes"] = list(cell.notes)
+    return out
+
+
+# ---------------------------------------------------------------------------- kcm atlas
+
+
+def _signs(signs) -> str:
+    return "".join("+" if s > 0 else "−" if s < 0 else "0" for s in signs)
+
+
+def _design(d: Dict[str, float], names=None) -> str:
+    keys = names or list(d)
+    return ", ".join(f"{k}={d[k]:.4g}" for k in keys)
+
+
+def lines(atlas, path: Optional[str] = None) -> str:
+    """`kcm atlas` text: the walls, then one block per cell."""
+    where = (f"slice over {', '.join(atlas.over)}" if atlas.over else "whole design space")
+    box = ", ".join(f"{k} in [{a:.4g}, {b:.4g}]" for k, (a, b) in atlas.ranges.items())
+    out = [f"{atlas.mechanism}: atlas of the {where} ({box})",
+           f"{len(atlas.walls)} wall(s), {len(atlas.cells)} cell(s) from {atlas.samples} "
+           "sampled designs"]
+    for k, w in enumerate(atlas.walls, 1):
+        out.append(f"  wall {k}: {w.text} = 0  ({w.condition})")
+    mine = atlas.design_cell
+    for i, c in enumerate(atlas.cells):
+        tag = "  <- the file's design" if i == mine else ""
+        out.append(f"cell {i + 1} [{_signs(c.signs)}]: {cell_summary(c.cell)}{tag}")
+        if c.cell is not None:
+            out.append(f"  representative: {_design(c.cell.design)}")
+            for k, comp in enumerate(c.cell.components if c.cell.traced else (), 1):
+                out.append(f"  component {k}: " + "; ".join(motion_words(m) for m in comp.motions))
+        if c.confirmed is not None:
+            out.append("  confirmed at " + _design(c.second.design) if c.confirmed else
+                       "  NOT confirmed: at " + _design(c.second.design) + " it is "
+                       + cell_summary(c.second))
+    if mine is None:
+        out.append("the file's design is on a wall (or in no sampled cell)")
+    for note in atlas.notes:
+        out.append(f"note: {note}")
+    if path:
+        out.append(f"wrote {path}")
+    return "\n".join(out)
+
+
+def atlas_json(atlas, path: Optional[str] = None) -> Dict:
+    """`kcm atlas --format json` (docs/json.md, "atlas")."""
+    cells = []
+    for i, c in enumerate(atlas.cells):
+        cells.append({
+            "index": i + 1,
+            "signs": list(c.signs),
+            "samples": c.samples,
+            "class": class_key(c.cell),
+            "representative": c.cell.design if c.cell is not None else None,
+            "cell": cell_json(c.cell),
+            "confirmed": c.confirmed,
+            "second": c.second.design if c.second is not None else None,
+        })
+    return {
+        "mechanism": atlas.mechanism,
+        "parameters": list(atlas.parameters),
+        "over": list(atlas.over),
+        "ranges": {k: [a, b] for k, (a, b) in atlas.ranges.items()},
+        "walls": [{"condition": w.condition, "factor": w.text} for w in atlas.walls],
+        "not_walls": [{"condition": cid, "reason": why} for cid, why in atlas.skipped],
+        "samples": atlas.samples,
+        "design": atlas.design,
+        "design_cell": None if atlas.design_cell is None else atlas.design_cell + 1,
+        "cells": cells,
+        "output": path,
+        "complete": atlas.complete,
+        "notes": list(atlas.notes),
+    }
