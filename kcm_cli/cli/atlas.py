@@ -1,51 +1,18 @@
 """`kcm atlas`: the design space cut into cells by the conditions, each with its motion
 (Grashof's classification, generalised); `--over` draws a slice as a map or a strip.
 
-Shared with `kcm check --designs`: ``--workers`` / ``--scheduler`` (where independent work
-runs) and the progress bar (a rich bar on a terminal's stderr, nothing on a pipe).
+`check_many` is `kcm check --designs` (it shares ``--workers`` / ``--scheduler`` and the
+progress bar of `cli.workers`).
 """
 from __future__ import annotations
-
-import sys
-from contextlib import contextmanager
 
 import click
 
 from kcm_cli.cli.design import analysis_of
+from kcm_cli.cli.workers import default_workers, progress_bar, workers_options
 from kcm_cli.cli.options import (Exit, Status, design_or_exit, guarded, load_or_exit,
                                  mechanism_argument, parse_size, picture_path, set_option,
                                  size_option, text_or_json_option, timeout_option)
-
-
-def workers_options(f):
-    """``--workers N`` and ``--scheduler ADDRESS``, handed on as `workers`, `scheduler`."""
-    f = click.option("--scheduler", metavar="tcp://HOST:PORT",
-                     help="Run the independent work on this Dask cluster (needs the "
-                          "`distributed` package: pip install 'kcm[cluster]').")(f)
-    return click.option("--workers", type=click.IntRange(min=1), default=None,
-                        metavar="N", help="Local worker processes (default: the cores "
-                                          "available).")(f)
-
-
-def default_workers(workers):
-    from kcm_cli.numeric.parallel import available_cores
-
-    return workers if workers is not None else available_cores()
-
-
-@contextmanager
-def progress_bar(label: str):
-    """A rich progress bar on a terminal's stderr; yields the (done, total) callback, or
-    None on a pipe."""
-    if not sys.stderr.isatty():
-        yield None
-        return
-    from rich.console import Console
-    from rich.progress import Progress
-
-    with Progress(console=Console(stderr=True), transient=True) as bar:
-        task = bar.add_task(label, total=None)
-        yield lambda done, total: bar.update(task, completed=done, total=total)
 
 
 def parse_ranges(texts, option: str = "--range"):
@@ -118,6 +85,28 @@ def atlas(file, over, ranges, samples, confirm, output, overrides, size, workers
     report.emit("atlas", fmt, result, output)
     if not finished or not result.complete:
         raise Exit(Status.OUT_OF_TIME)
+
+
+def check_many(mech, design, path, with_cell, min_margin, workers, scheduler, fmt, deadline):
+    """`kcm check FILE --designs CSV`: one row per design; exit 0 when every design is
+    regular with margin ≥ M, 1 otherwise, 2 bad input, 3 out of time."""
+    from kcm_cli import report
+    from kcm_cli.numeric.batch import DesignsError, check_designs, read_designs
+
+    try:
+        X = read_designs(path, mech, dict(design.items()))
+    except DesignsError as err:
+        click.echo(str(err), err=True)
+        raise Exit(Status.BAD_INPUT)
+    analysis, finished = analysis_of(mech, deadline, witness=False, share=0.5)
+    with progress_bar("checking designs") as tick:
+        batch = guarded(check_designs, mech, analysis, X, cells=with_cell,
+                        min_margin=min_margin, workers=default_workers(workers),
+                        scheduler=scheduler, deadline=deadline, progress=tick)
+    report.emit("designs", fmt, batch)
+    if not finished or not batch.complete:
+        raise Exit(Status.OUT_OF_TIME)
+    raise Exit(Status.OK if batch.passes() else Status.FAILED)
 
 
 COMMANDS = (atlas,)

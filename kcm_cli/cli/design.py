@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import click
 
+from kcm_cli.cli.workers import workers_options
 from kcm_cli.cli.options import (Exit, Status, design_or_exit, fail, load_or_exit,
                                  mechanism_argument, pose_values, set_option, status,
                                  text_or_json_option, timeout_option)
@@ -47,9 +48,18 @@ def analysis_of(mech, deadline, witness: bool, share: float = 1.0, kcm=None):
 @click.option("--min-margin", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
               metavar="M", help="Fail (status 1) when the nearest singular design is closer "
                                 "than M, in the parameters' own units.")
+@click.option("--designs", "designs", type=click.Path(dir_okay=False), metavar="CSV",
+              help="Check every design of this CSV file (a header of parameter names, one "
+                   "design per row; columns left out keep the file's values): one output "
+                   "row per design.")
+@click.option("--cell/--no-cell", "with_cell", default=None,
+              help="Trace the design's cell (its C-space components and joint motions). "
+                   "Default: on for one design, off with --designs.")
+@workers_options
 @text_or_json_option
 @timeout_option
-def check(file, overrides, min_margin, fmt, deadline):
+def check(file, overrides, min_margin, designs, with_cell, workers, scheduler, fmt,
+          deadline):
     """Is the design's C-space regular? The file's values (overridden by --set) are checked
     against every Grashof-type condition; prints the nearest singular design and the margin
     (design-space distance to it). Exit 0 regular with margin ≥ M, 1 singular or closer
@@ -59,11 +69,22 @@ def check(file, overrides, min_margin, fmt, deadline):
 
     mech = load_or_exit(file)
     design = design_or_exit(mech, overrides)
+    if designs:
+        from kcm_cli.cli.atlas import check_many
+
+        check_many(mech, design, designs, bool(with_cell), min_margin, workers, scheduler,
+                   fmt, deadline)
     analysis, finished = analysis_of(mech, deadline, witness=False, share=0.75)
     try:
         result = check_design(mech, analysis, design, deadline=deadline)
     except (ValueError, KeyError) as err:
         fail(str(err))
+    if with_cell is not False:
+        import dataclasses
+
+        from kcm_cli.numeric.cell import design_cell
+
+        result = dataclasses.replace(result, cell=design_cell(mech, design, deadline))
     report.emit("check", fmt, result, min_margin)
     if not finished or not result.complete:
         raise Exit(Status.OUT_OF_TIME)

@@ -348,3 +348,22 @@ def barker_name(mech: Mechanism, num: NumericKCM, cell: Cell, cs, delta) -> Opti
                 (False, False): "Grashof double rocker"}[(in_turns, out_turns)]
         return ("change-point " + kind) if cell.singular else kind
     return f"{_rocker_kind(in_turns, in_rng)}-{_rocker_kind(out_turns, out_rng)} double rocker"
+
+
+def design_cell(mech: Mechanism, design: Optional[Dict] = None,
+                deadline: Optional[Deadline] = None) -> Optional[Cell]:
+    """The cell of `kcm check`'s design, or None when it could not be traced (out of
+    time, or nothing to trace: no pose parameter)."""
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.numeric.assembly import AssemblyError
+    from kcm_cli.deadline import OutOfTime
+
+    if deadline is not None and deadline.expired():
+        return None
+    try:
+        num = NumericKCM(compile_kcm(mech))
+        if num.p == 0:
+            return None
+        return cell_of(num, design, deadline=deadline)
+    except (AssemblyError, OutOfTime):
+        return None

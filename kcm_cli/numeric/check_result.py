@@ -44,6 +44,7 @@ class CheckResult:
     tolerance: float
     complete: bool = True  # False when the analysis ran out of time
     notes: Tuple[str, ...] = field(default=())
+    cell: Optional[object] = None  # numeric.cell.Cell: what the design can do (kcm check)
 
     def passes(self, min_margin: float = 0.0) -> bool:
         """Exit status 0 of `kcm check`: regular, and at least `min_margin` from singular."""

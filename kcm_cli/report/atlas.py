@@ -169,3 +169,70 @@ def atlas_json(atlas, path: Optional[str] = None) -> Dict:
         "complete": atlas.complete,
         "notes": list(atlas.notes),
     }
+
+
+# ------------------------------------------------------------------ kcm check --designs
+
+
+def _g(x) -> str:
+    return "" if x is None or x != x else f"{x:.6g}"
+
+
+def designs_csv(batch) -> str:
+    """`kcm check --designs` text: CSV, one row per design (docs/commands.md)."""
+    head = ["row", *batch.parameters, "verdict", "margin", "nearest", "factor"]
+    if batch.cells is not None:
+        head += ["cell", "class", "components"]
+    out = [",".join(head)]
+    ids = [w.condition for w in batch.walls]
+    texts = [w.text for w in batch.walls]
+    too_close = batch.min_margin > 0
+    for i in range(len(batch.verdicts)):
+        verdict = batch.verdicts[i]
+        m = batch.margins[i]
+        if too_close and verdict == "regular" and m == m and m < batch.min_margin:
+            verdict = "too close"
+        k = int(batch.nearest[i])
+        row = [str(i + 1), *(f"{v:.10g}" for v in batch.designs[i]), verdict, _g(m),
+               ids[k] if k >= 0 else "", f'"{texts[k]}"' if k >= 0 else ""]
+        if batch.cells is not None:
+            c = int(batch.cell_index[i])
+            cell = batch.cells[c] if c >= 0 else None
+            row += [str(c + 1) if c >= 0 else "",
+                    f'"{class_key(cell)}"' if c >= 0 else "",
+                    str(cell.n_components) if cell is not None and cell.traced else ""]
+        out.append(",".join(row))
+    for note in batch.notes:
+        out.append(f"# note: {note}")
+    return "\n".join(out)
+
+
+def designs_json(batch) -> Dict:
+    """`kcm check --designs --format json` (docs/json.md, "designs")."""
+    rows = []
+    too_close = batch.min_margin > 0
+    for i in range(len(batch.verdicts)):
+        k = int(batch.nearest[i])
+        m = batch.margins[i]
+        verdict = batch.verdicts[i]
+        if too_close and verdict == "regular" and m == m and m < batch.min_margin:
+            verdict = "too close"
+        row = {"row": i + 1,
+               "design": {n: float(v) for n, v in zip(batch.parameters, batch.designs[i])},
+               "verdict": verdict, "margin": number(m),
+               "nearest": ({"id": batch.walls[k].condition, "factor": batch.walls[k].text}
+                           if k >= 0 else None)}
+        if batch.cells is not None:
+            c = int(batch.cell_index[i])
+            row["cell"] = c + 1 if c >= 0 else None
+        rows.append(row)
+    out = {"mechanism": batch.mechanism, "parameters": list(batch.parameters),
+           "designs": rows}
+    if batch.cells is not None:
+        out["cells"] = [{"index": i + 1, "class": class_key(c), "cell": cell_json(c)}
+                        for i, c in enumerate(batch.cells)]
+    out["min_margin"] = batch.min_margin
+    out["passed"] = batch.passes()
+    out["complete"] = batch.complete
+    out["notes"] = list(batch.notes)
+    return out

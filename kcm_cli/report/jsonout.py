@@ -285,6 +285,10 @@ def check(r, min_margin: Optional[float] = None) -> Dict:
                           "nearest": near(c.nearest), **({"note": c.note} if c.note else {}),
                           **({} if c.complete else {"complete": False})}
                          for c in r.conditions]
+    if getattr(r, "cell", None) is not None:
+        from kcm_cli.report.atlas import cell_json
+
+        obj["cell"] = cell_json(r.cell)
     return obj
 
 

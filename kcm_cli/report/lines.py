@@ -45,6 +45,10 @@ def check(r, min_margin: float = 0.0) -> str:
         if c.kind == "system":
             what = f"system of {what.count(';') + 1} equation(s)"
         lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_short(what)}]")
+    if getattr(r, "cell", None) is not None:
+        from kcm_cli.report.atlas import cell_lines
+
+        lines.extend(cell_lines(r.cell))
     if not r.complete:
         lines.append("note: the time budget ran out; conditions may be missing or not fully "
                      "checked")

@@ -1,0 +1,249 @@
+"""`kcm check --designs designs.csv`: many designs checked in one call.
+
+The factors of the conditions are compiled once (`numeric.walls`) and evaluated with
+numpy on blocks of designs, so a four-bar batch runs at hundreds of thousands of designs
+per second on one core (bench/). Per design: the verdict (``regular``, ``singular`` when
+it lies on a wall, ``refused`` when it breaks a declared assumption), the margin — the
+first-order distance |g| / |∇g| to the nearest wall, exact for factors linear in the
+parameters (the four-bar's, the slider-crank's, the RRRP's) and a first-order estimate
+otherwise — and the nearest condition with its factor. With ``cell``, every row also gets
+its cell (`numeric.cell`): designs with the same sign vector of the factors are in one
+cell, traced once at the first of its rows. Blocks and cells are independent work
+(`numeric.parallel.run_tasks`): results are the same for any number of workers.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import math
+import pickle
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from kcm_cli.deadline import Deadline
+from kcm_cli.io.model import Mechanism
+from kcm_cli.numeric.cell import Cell
+from kcm_cli.numeric.walls import Wall, Walls
+from kcm_cli.singular.conditions import Analysis
+
+BLOCK = 20000  # designs per task: fixed, so that the work is cut alike for any worker count
+
+
+class DesignsError(ValueError):
+    """A designs file that cannot be read; the message is `FILE:LINE: reason`."""
+
+
+@dataclass(frozen=True)
+class Batch:
+    """The check of many designs (rows of the designs file, in order)."""
+
+    mechanism: str
+    parameters: Tuple[str, ...]
+    designs: np.ndarray  # (n, d)
+    walls: Tuple[Wall, ...]
+    verdicts: Tuple[str, ...]  # "regular", "singular" or "refused", per row
+    margins: np.ndarray  # (n,), nan when there is no wall (or refused)
+    nearest: np.ndarray  # (n,) index into walls, −1 when none
+    signs: Optional[np.ndarray] = None  # (n, m) int8, with cells
+    cells: Optional[Tuple[Optional[Cell], ...]] = None  # the cells met, with cells
+    cell_index: Optional[np.ndarray] = None  # (n,) each row's cell in `cells`, −1: none
+    skipped: Tuple[Tuple[str, str], ...] = ()
+    min_margin: float = 0.0
+    complete: bool = True
+    notes: Tuple[str, ...] = field(default=())
+
+    def passes(self) -> bool:
+        """Every design regular and at least `min_margin` from the nearest wall."""
+        ok = all(v == "regular" for v in self.verdicts)
+        m = self.margins[~np.isnan(self.margins)]
+        return ok and (len(m) == 0 or bool(m.min() >= self.min_margin))
+
+
+# ---------------------------------------------------------------------------------------
+# The designs file
+
+
+def read_designs(path: str, mech: Mechanism, base: Dict[str, float]) -> np.ndarray:
+    """The designs of a CSV file: a header row of parameter names (any subset, any order;
+    a parameter left out keeps its value in `base`), then one design per row."""
+    names = [p.name for p in mech.parameters]
+    try:
+        with open(path, encoding="utf-8", newline="") as f:
+            text = f.read()
+    except OSError as err:
+        raise DesignsError(f"{path}: cannot read: {err.strerror or err}")
+    except UnicodeDecodeError:
+        raise DesignsError(f"{path}:1: not UTF-8 text")
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows or not any(c.strip() for c in rows[0]):
+        raise DesignsError(f"{path}:1: expected a header row of parameter names "
+                           f"({', '.join(names)})")
+    header = [c.strip() for c in rows[0]]
+    bad = [h for h in header if h not in names]
+    if bad:
+        raise DesignsError(f"{path}:1: unknown parameter(s) {', '.join(bad)}; the mechanism "
+                           f"has {', '.join(names)}")
+    if len(set(header)) != len(header):
+        raise DesignsError(f"{path}:1: a parameter is given twice")
+    missing = [n for n in names if n not in header and base.get(n) is None]
+    if missing:
+        raise DesignsError(f"{path}:1: no column and no value in the file for "
+                           f"{', '.join(missing)}")
+    body = [r for r in rows[1:]]
+    X = np.tile(np.array([base.get(n, np.nan) if base.get(n) is not None else np.nan
+                          for n in names], float), (len(body), 1))
+    cols = [names.index(h) for h in header]
+    try:
+        vals = np.array(body, dtype=float) if body else np.zeros((0, len(header)))
+        if vals.ndim != 2 or vals.shape[1] != len(header):
+            raise ValueError
+    except ValueError:
+        for k, r in enumerate(body, 2):
+            if len(r) != len(header):
+                raise DesignsError(f"{path}:{k}: {len(r)} value(s), the header has "
+                                   f"{len(header)}")
+            for h, v in zip(header, r):
+                try:
+                    float(v)
+                except ValueError:
+                    raise DesignsError(f"{path}:{k}: {h}: '{v.strip()}' is not a number")
+        raise DesignsError(f"{path}: cannot read the designs")
+    bad = ~np.isfinite(vals)
+    if bad.any():
+        k = int(np.argwhere(bad)[0][0])
+        raise DesignsError(f"{path}:{k + 2}: not a finite number")
+    X[:, cols] = vals
+    return X
+
+
+# ---------------------------------------------------------------------------------------
+# The work of one block (a module-level function: sent to workers)
+
+_WALLS: Dict[str, Walls] = {}
+
+
+def _walls_for(mech: Mechanism, analysis: Analysis) -> Walls:
+    key = hashlib.sha1(pickle.dumps((mech, analysis))).hexdigest()
+    if key not in _WALLS:
+        _WALLS[key] = Walls(mech, analysis)
+    return _WALLS[key]
+
+
+def block_task(task):
+    """(mech, analysis, X block) → (verdict codes, margins, nearest wall, signs)."""
+    mech, analysis, X = task
+    walls = _walls_for(mech, analysis)
+    n = len(X)
+    refused = np.zeros(n, dtype=bool)
+    for i, p in enumerate(mech.parameters):
+        if p.positive:
+            refused |= ~(X[:, i] > 0)
+        if p.nonzero:
+            refused |= X[:, i] == 0
+    if len(walls) == 0:
+        return (np.where(refused, 2, 0).astype(np.int8), np.full(n, np.nan),
+                np.full(n, -1), np.zeros((n, 0), dtype=np.int8))
+    D = walls.distances(X)
+    S = np.sign(walls.values(X)).astype(np.int8)
+    nearest = np.argmin(D, axis=1)
+    margin = D[np.arange(n), nearest]
+    # The tolerance of `kcm check`: 1e-9 of the design's size.
+    tol = 1e-9 * np.maximum(1.0, np.linalg.norm(X, axis=1))
+    on = margin <= tol
+    margin = np.where(on, 0.0, margin)
+    code = np.where(refused, 2, np.where(on, 1, 0)).astype(np.int8)
+    margin = np.where(refused, np.nan, margin)
+    nearest = np.where(refused, -1, nearest)
+    return code, margin, nearest, S
+
+
+VERDICTS = ("regular", "singular", "refused")
+
+
+def check_designs(mech: Mechanism, analysis: Analysis, X: np.ndarray, cells: bool = False,
+                  min_margin: float = 0.0, workers: int = 1, scheduler: Optional[str] = None,
+                  deadline: Optional[Deadline] = None, progress=None) -> Batch:
+    """Check every row of X (n × d, parameters in file order); with `cells`, also the cell
+    of every row (traced once per sign vector). Past the deadline, the rows of blocks not
+    done are "refused"-free but missing: the batch is incomplete and has only the rows
+    done (in order, from the first)."""
+    from kcm_cli.numeric.parallel import run_tasks
+
+    X = np.asarray(X, float)
+    blocks = [X[i:i + BLOCK] for i in range(0, len(X), BLOCK)] or [X[:0]]
+    out = run_tasks(block_task, [(mech, analysis, b) for b in blocks], workers=workers,
+                    scheduler=scheduler, deadline=deadline, progress=progress)
+    done = 0
+    while done < len(out) and out[done] is not None:
+        done += 1
+    complete = done == len(out)
+    parts = out[:done]
+    rows = sum(len(b) for b in blocks[:done])
+    walls = _walls_for(mech, analysis)
+    m = len(walls)
+    if parts:
+        code = np.concatenate([p[0] for p in parts])
+        margin = np.concatenate([p[1] for p in parts])
+        nearest = np.concatenate([p[2] for p in parts])
+        S = np.concatenate([p[3] for p in parts])
+    else:
+        code, margin = np.zeros(0, np.int8), np.zeros(0)
+        nearest, S = np.zeros(0, int), np.zeros((0, m), np.int8)
+    notes = [f"{cid}: not evaluated per design ({why}); check such a design alone with "
+             "`kcm check`" for cid, why in walls.skipped]
+    if any(not _linear(w) for w in walls.walls):
+        notes.append("the margin is the first-order distance |g|/|∇g|: exact for factors "
+                     "linear in the parameters, an estimate for the others")
+    if not complete:
+        notes.append(f"the time budget ran out: {rows} of {len(X)} designs checked")
+    row_cells = cell_index = None
+    if cells and rows:
+        row_cells, cell_index, traced_all = _row_cells(mech, X[:rows], S, code, workers, scheduler,
+                                           deadline)
+        if not traced_all:
+            complete = False
+            notes.append("the time budget ran out: not every cell was traced")
+    return Batch(mech.name, tuple(p.name for p in mech.parameters), X[:rows], walls.walls,
+                 tuple(VERDICTS[c] for c in code), margin, nearest,
+                 S if cells else None, row_cells, cell_index, walls.skipped, min_margin, complete,
+                 tuple(notes))
+
+
+def _linear(w: Wall) -> bool:
+    import sympy
+
+    return sympy.Poly(w.expr, *sorted(w.expr.free_symbols, key=str)).total_degree() <= 1 \
+        if w.expr.free_symbols and w.expr.is_polynomial() else not w.expr.free_symbols
+
+
+def _row_cells(mech, X, S, code, workers, scheduler, deadline):
+    """The cells met (one trace per sign vector, at its first row) and the index of every
+    row's cell among them (−1: on a wall or refused)."""
+    from kcm_cli.numeric.atlas import trace_task
+    from kcm_cli.numeric.parallel import run_tasks
+
+    first: Dict[Tuple[int, ...], int] = {}
+    index = np.full(len(X), -1, dtype=int)
+    for i, row in enumerate(S):
+        if code[i] != 0:  # on a wall or refused: no cell of its own
+            continue
+        k = tuple(int(v) for v in row)
+        if k not in first:
+            first[k] = len(first)
+        index[i] = first[k]
+    starts = {}
+    for i in range(len(X)):
+        if index[i] >= 0 and index[i] not in starts:
+            starts[int(index[i])] = i
+    names = [p.name for p in mech.parameters]
+    traced = run_tasks(trace_task, [(mech, dict(zip(names, map(float, X[starts[c]]))))
+                                    for c in range(len(first))], workers=workers,
+                       scheduler=scheduler, deadline=deadline)
+    return tuple(traced), index, all(c is not None for c in traced)
+
+
+def margin_text(x: float) -> str:
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.6g}"
