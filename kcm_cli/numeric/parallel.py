@@ -72,7 +72,7 @@ def _dask(fn, items, scheduler, deadline, tick) -> List[Any]:
     from distributed import Client, as_completed
 
     out: List[Any] = [None] * len(items)
-    with Client(scheduler, set_as_default=False) as client:
+    with Client(scheduler) as client:
         futures = client.map(fn, list(items), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
         timeout = None if deadline is None or deadline.at is None else max(0.0, deadline.left())
