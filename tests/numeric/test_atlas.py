@@ -129,8 +129,10 @@ def test_slider_crank_classical(load_catalogue):
         assert cell.assembles
         j0 = [c.motion("J0").turns for c in cell.components]
         assert all(t == turns for t in j0), (r, l, e)
-        if turns:  # the two assembly modes never meet: two components
-            assert cell.n_components == 2
+        if turns:
+            # The two assembly modes never meet; each comes twice in the KCM's C-space,
+            # with the slider block at θ = 0 and at θ = π (both keep the slide parallel).
+            assert cell.n_components in (2, 4)
             lo, hi = cell.components[0].motion("J3").range
             assert sorted(map(abs, (lo, hi))) == pytest.approx(
                 [math.sqrt((l - r) ** 2 - e ** 2), math.sqrt((l + r) ** 2 - e ** 2)], abs=0.02)
