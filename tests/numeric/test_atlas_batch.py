@@ -1,0 +1,104 @@
+"""`numeric.batch` (kcm check --designs) and `numeric.parallel`: the batch agrees with the
+one-design check, reads its CSV strictly, and gives the same output for 1 and 2 workers
+and on a Dask cluster (a `distributed.LocalCluster`)."""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from kcm_cli.numeric.batch import DesignsError, check_designs, read_designs
+from kcm_cli.numeric.check import check_design
+from kcm_cli.report import dumps, render
+from kcm_cli.singular.analyse import analyse
+
+
+@pytest.fixture(scope="module")
+def fourbar_analysis(fourbar):
+    return analyse(fourbar)
+
+
+def _designs(n, seed=0):
+    return np.random.default_rng(seed).uniform(0.5, 5.0, (n, 4))
+
+
+def test_batch_agrees_with_check(fourbar, fourbar_analysis):
+    """Margins and nearest factors of the batch equal `kcm check`'s for the four-bar
+    (linear factors: the first-order distance is the exact one, when the nearest design
+    keeps every length positive)."""
+    X = _designs(6, seed=1)
+    b = check_designs(fourbar, fourbar_analysis, X)
+    for i, x in enumerate(X):
+        r = check_design(fourbar, fourbar_analysis, dict(zip(b.parameters, x)))
+        assert b.verdicts[i] == ("regular" if r.regular else "singular")
+        assert b.margins[i] == pytest.approx(r.margin, rel=1e-6)
+        assert b.walls[b.nearest[i]].text == r.nearest.factor
+
+
+def test_batch_on_a_wall_and_refused(fourbar, fourbar_analysis):
+    X = np.array([[1.0, 3.5, 2.5, 3.0], [1.0, 3.5, 1.5, 3.0], [-1.0, 3.5, 2.5, 3.0]])
+    b = check_designs(fourbar, fourbar_analysis, X)
+    # 1 + 3.5 − 1.5 − 3 = 0: on the condition.
+    assert b.verdicts == ("regular", "singular", "refused")
+    assert b.margins[1] == 0.0 and np.isnan(b.margins[2])
+    assert not b.passes()
+
+
+def test_batch_cells(fourbar, fourbar_analysis):
+    """Rows of one sign vector share one traced cell."""
+    X = np.array([[1.0, 3.5, 2.5, 3.0], [1.1, 3.4, 2.6, 3.0], [3.0, 3.5, 2.5, 1.0]])
+    b = check_designs(fourbar, fourbar_analysis, X, cells=True)
+    assert b.cell_index.tolist() == [0, 0, 1]
+    assert [c.label for c in b.cells] == ["crank-rocker", "crank-crank"]
+
+
+def test_read_designs(tmp_path, fourbar):
+    base = {"l1": 1.0, "l2": 3.5, "l3": 2.5, "l4": 3.0}
+    p = tmp_path / "d.csv"
+    p.write_text("l3, l1\n2.0,1.5\n2.2,1.0\n")
+    X = read_designs(str(p), fourbar, base)
+    assert X.tolist() == [[1.5, 3.5, 2.0, 3.0], [1.0, 3.5, 2.2, 3.0]]
+    for text, where in [("l1,nope\n1,2\n", ":1: unknown parameter"),
+                        ("l1,l2\n1,2\n3,x\n", ":3: l2: 'x' is not a number"),
+                        ("l1,l2\n1,2\n3\n", ":3: 1 value(s)"),
+                        ("l1\ninf\n", ":2: not a finite number"),
+                        ("", ":1: expected a header")]:
+        p.write_text(text)
+        with pytest.raises(DesignsError, match=re.escape(where)):
+            read_designs(str(p), fourbar, base)
+
+
+def _json(b):
+    return dumps(render("designs", "json", b))
+
+
+def test_workers_identical(fourbar, fourbar_analysis, monkeypatch):
+    """Two worker processes give byte-identical JSON to one (blocks of 500 designs)."""
+    import kcm_cli.numeric.batch as batch
+
+    monkeypatch.setattr(batch, "BLOCK", 500)
+    X = _designs(1500, seed=2)
+    one = check_designs(fourbar, fourbar_analysis, X, workers=1)
+    two = check_designs(fourbar, fourbar_analysis, X, workers=2)
+    assert _json(one) == _json(two)
+
+
+def test_dask_local_cluster_identical(fourbar, fourbar_analysis, monkeypatch):
+    """The Dask path: a LocalCluster of 2 workers gives byte-identical JSON to
+    --workers 1, cells included."""
+    distributed = pytest.importorskip("distributed")
+    import kcm_cli.numeric.batch as batch
+
+    monkeypatch.setattr(batch, "BLOCK", 400)
+    X = np.vstack([_designs(1200, seed=3), [[1.0, 3.5, 2.5, 3.0], [3.0, 3.5, 2.5, 1.0]]])
+    one = check_designs(fourbar, fourbar_analysis, X, workers=1)
+    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        dask = check_designs(fourbar, fourbar_analysis, X, scheduler=cluster.scheduler_address)
+        few = X[-2:]
+        cells_dask = check_designs(fourbar, fourbar_analysis, few, cells=True,
+                                   scheduler=cluster.scheduler_address)
+    assert _json(one) == _json(dask)
+    cells_one = check_designs(fourbar, fourbar_analysis, few, cells=True, workers=1)
+    assert _json(cells_one) == _json(cells_dask)
