@@ -86,7 +86,10 @@ def check(file, overrides, min_margin, designs, with_cell, workers, scheduler, f
 
         result = dataclasses.replace(result, cell=design_cell(mech, design, deadline))
     report.emit("check", fmt, result, min_margin)
-    if not finished or not result.complete:
+    # A cell cut short by the time budget is a partial result too (by the work budget of
+    # a big mechanism it is not: its notes say so, and the status stays the check's).
+    cut = result.cell is not None and not result.cell.complete and deadline.expired()
+    if not finished or not result.complete or cut:
         raise Exit(Status.OUT_OF_TIME)
     raise Exit(Status.OK if result.passes(min_margin) else Status.FAILED)
 

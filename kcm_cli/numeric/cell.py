@@ -351,19 +351,30 @@ def barker_name(mech: Mechanism, num: NumericKCM, cell: Cell, cs, delta) -> Opti
 
 
 def design_cell(mech: Mechanism, design: Optional[Dict] = None,
-                deadline: Optional[Deadline] = None) -> Optional[Cell]:
-    """The cell of `kcm check`'s design, or None when it could not be traced (out of
-    time, or nothing to trace: no pose parameter)."""
-    from kcm_cli.kinematics.kcm import compile_kcm
-    from kcm_cli.numeric.assembly import AssemblyError
+                deadline: Optional[Deadline] = None) -> Cell:
+    """The cell of `kcm check`'s design. When it cannot be traced (out of time, nothing to
+    trace, a design the numbers fail on) the cell says so: `complete` False, the reason in
+    its notes, and nothing claimed (no component, `assembles` False, `traced` False)."""
     from kcm_cli.deadline import OutOfTime
+    from kcm_cli.io.design import resolve_design
+    from kcm_cli.kinematics.kcm import compile_kcm
+
+    def unknown(why: str) -> Cell:
+        try:
+            d = dict(resolve_design(mech, design).items())
+        except ValueError:
+            d = dict(design or {})
+        return Cell(mech.name, d, False, (), traced=False, complete=False,
+                    notes=(f"the cell is not known: {why}",))
 
     if deadline is not None and deadline.expired():
-        return None
+        return unknown("the time budget ran out before it was traced")
     try:
         num = NumericKCM(compile_kcm(mech))
         if num.p == 0:
-            return None
+            return unknown("no pose parameters (the base is the only link)")
         return cell_of(num, design, deadline=deadline)
-    except (AssemblyError, OutOfTime):
-        return None
+    except OutOfTime:
+        return unknown("the time budget ran out while it was traced")
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+        return unknown(f"{type(err).__name__}: {err}")
