@@ -147,7 +147,7 @@ def block_task(task):
         return (np.where(refused, 2, 0).astype(np.int8), np.full(n, np.nan),
                 np.full(n, -1), np.zeros((n, 0), dtype=np.int8))
     D = walls.distances(X)
-    S = np.sign(walls.values(X)).astype(np.int8)
+    S = walls.signs(X)
     nearest = np.argmin(D, axis=1)
     margin = D[np.arange(n), nearest]
     # The tolerance of `kcm check`: 1e-9 of the design's size.

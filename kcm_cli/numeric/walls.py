@@ -116,7 +116,10 @@ class Walls:
     def signs(self, X: np.ndarray, tol: float = 0.0) -> np.ndarray:
         """sign(g_k(δ_i)) as int8 (n, m); 0 within `tol` of the wall (first order)."""
         X = np.atleast_2d(np.asarray(X, float))
-        s = np.sign(self.values(X)).astype(np.int8)
+        v = self.values(X)
+        s = np.zeros(v.shape, dtype=np.int8)  # NaN (a refused design) counts as on a wall
+        s[v > 0] = 1
+        s[v < 0] = -1
         if tol > 0:
             s[self.distances(X) <= tol] = 0
         return s
