@@ -61,9 +61,10 @@ def analysis_of(mech, deadline, witness: bool, share: float = 1.0, kcm=None):
 def check(file, overrides, min_margin, designs, with_cell, workers, scheduler, fmt,
           deadline):
     """Is the design's C-space regular? The file's values (overridden by --set) are checked
-    against every Grashof-type condition; prints the nearest singular design and the margin
-    (design-space distance to it). Exit 0 regular with margin ≥ M, 1 singular or closer
-    than M, 2 bad input, 3 out of time."""
+    against every Grashof-type condition; prints the nearest singular design, the margin
+    (design-space distance to it) and the design's cell (what each joint can do). With
+    --designs, one CSV row (or JSON entry) per design. Exit 0 regular with margin ≥ M
+    (every design), 1 singular or closer than M, 2 bad input, 3 out of time."""
     from kcm_cli import report
     from kcm_cli.numeric.check import check_design
 

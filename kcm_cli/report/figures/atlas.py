@@ -60,7 +60,7 @@ def draw_atlas(atlas: "Atlas", path: str, size: Tuple[int, int] = DEFAULT_SIZE) 
         for w, vals in zip(atlas.walls, atlas.wall_values):
             if np.nanmin(vals) < 0 < np.nanmax(vals):
                 cs = ax.contour(X, Y, vals, levels=[0.0], colors=WALL, linewidths=1.1)
-                for t in ax.clabel(cs, fmt={0.0: w.text}, fontsize=7, inline=True,
+                for t in ax.clabel(cs, fmt={0.0: w.text}, fontsize=8, inline=True,
                                    colors=INK):
                     t.set_bbox(dict(facecolor="white", alpha=0.75, pad=1.0,
                                     edgecolor="none"))
