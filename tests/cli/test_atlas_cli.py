@@ -144,3 +144,12 @@ def test_startup_imports_no_dask_or_scipy():
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)
     assert run.stderr.strip().splitlines()[-1] == "[]", run.stderr
+
+
+def test_atlas_timeout_is_status_3_with_partial_json(capsys):
+    code, out, _ = kcm(capsys, "atlas", FOURBAR, "--over", "l1", "--samples", "50",
+                       "--workers", "1", "--timeout", "0.1", "--format", "json")
+    assert code == 3
+    a = json.loads(out)
+    valid(a, "atlas")
+    assert a["complete"] is False and a["notes"]

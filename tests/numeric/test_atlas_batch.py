@@ -102,3 +102,17 @@ def test_dask_local_cluster_identical(fourbar, fourbar_analysis, monkeypatch):
     assert _json(one) == _json(dask)
     cells_one = check_designs(fourbar, fourbar_analysis, few, cells=True, workers=1)
     assert _json(cells_one) == _json(cells_dask)
+
+
+def test_run_tasks_order_progress_and_deadline():
+    """Results in task order, progress (done, total) after each, nothing after the
+    deadline (slots None)."""
+    from kcm_cli.deadline import Deadline
+    from kcm_cli.numeric.parallel import run_tasks
+
+    ticks = []
+    assert run_tasks(abs, [-3, 1, -2], progress=lambda d, n: ticks.append((d, n))) == [3, 1, 2]
+    assert ticks == [(1, 3), (2, 3), (3, 3)]
+    assert run_tasks(abs, [-1, -2], workers=2) == [1, 2]
+    gone = Deadline(0.0)
+    assert run_tasks(abs, [-1, -2], deadline=gone) == [None, None]
