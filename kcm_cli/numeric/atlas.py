@@ -13,6 +13,7 @@ independent work, spread by `numeric.parallel.run_tasks`.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import pickle
@@ -38,6 +39,9 @@ class AtlasCell:
     samples: int
     cell: Optional[Cell]
     second: Optional[Cell] = None
+    # When the second design disagrees: the two designs, one on each side, between which
+    # bisection located a wall the conditions do not report (and their cells).
+    hidden: Optional[Tuple[Cell, Cell]] = None
 
     @property
     def confirmed(self) -> Optional[bool]:
@@ -193,6 +197,27 @@ def _trace_cells(mech, designs: Sequence[Dict[str, float]], workers, scheduler, 
                      scheduler=scheduler, deadline=deadline, progress=progress)
 
 
+def locate_hidden_wall(mech: Mechanism, a: Cell, b: Cell, deadline: Optional[Deadline] = None,
+                       steps: int = 7) -> Optional[Tuple[Cell, Cell]]:
+    """Bisect the segment from design `a` to design `b` of one sign cell whose traced
+    cells differ: the two traced designs, 2^-steps of the segment apart, on either side of
+    a wall the conditions do not report (None when the time runs out first)."""
+    names = list(a.design)
+    xa = np.array([a.design[n] for n in names])
+    xb = np.array([b.design[n] for n in names])
+    lo, hi, cl, ch = 0.0, 1.0, a, b
+    for _ in range(steps):
+        if deadline is not None and deadline.expired():
+            return None
+        t = 0.5 * (lo + hi)
+        c = trace_task((mech, dict(zip(names, map(float, xa + t * (xb - xa))))))
+        if c.signature() == a.signature():
+            lo, cl = t, c
+        else:
+            hi, ch = t, c
+    return cl, ch
+
+
 # ---------------------------------------------------------------------------------------
 # The atlas
 
@@ -282,9 +307,13 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
         notes.append("not every cell was traced (time budget or work budget)")
     bad = [i for i, c in enumerate(cells) if c.confirmed is False]
     if bad:
+        cells = tuple(dataclasses.replace(c, hidden=locate_hidden_wall(mech, c.cell, c.second,
+                                                                       deadline))
+                      if i in bad else c for i, c in enumerate(cells))
         notes.append("the second design disagrees with the representative in cell(s) "
                      + ", ".join(str(i + 1) for i in bad)
-                     + ": a wall the conditions do not report may cut them")
+                     + ": a wall the conditions do not report cuts them (located by "
+                       "bisection between the two designs)")
     grid = labels.reshape(mesh[0].shape) if over else None
     wall_values = (walls.values(X).T.reshape((len(walls),) + mesh[0].shape)
                    if over else None)

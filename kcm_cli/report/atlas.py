@@ -131,6 +131,11 @@ def lines(atlas, path: Optional[str] = None) -> str:
             out.append("  confirmed at " + _design(c.second.design) if c.confirmed else
                        "  NOT confirmed: at " + _design(c.second.design) + " it is "
                        + cell_summary(c.second))
+        if c.hidden is not None:
+            a, b = c.hidden
+            out.append("  a wall the conditions do not report lies between "
+                       + _design(a.design) + " (" + cell_summary(a) + ") and "
+                       + _design(b.design) + " (" + cell_summary(b) + ")")
     if mine is None:
         out.append("the file's design is on a wall (or in no sampled cell)")
     for note in atlas.notes:
@@ -153,6 +158,10 @@ def atlas_json(atlas, path: Optional[str] = None) -> Dict:
             "cell": cell_json(c.cell),
             "confirmed": c.confirmed,
             "second": c.second.design if c.second is not None else None,
+            "unreported_wall": (None if c.hidden is None else
+                                {"between": [c.hidden[0].design, c.hidden[1].design],
+                                 "classes": [class_key(c.hidden[0]),
+                                             class_key(c.hidden[1])]}),
         })
     return {
         "mechanism": atlas.mechanism,

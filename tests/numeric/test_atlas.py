@@ -185,12 +185,22 @@ def test_atlas_refuses_unknown(fourbar):
 
 
 @pytest.mark.slow
-def test_watt_atlas_confirmed():
-    """The Watt I six-bar's slice over the dyad's l3: every cell confirmed at a second
-    design by tracing."""
+def test_watt_atlas_confirmed_or_cut():
+    """The Watt I six-bar's slice over p: every cell is confirmed at a second design by
+    tracing, or — its implicit conditions are not walls yet — the wall that cuts it is
+    located by bisection, with different classes traced on its two sides, close together."""
     from kcm_cli.io.loader import load_mechanism
 
     mech = load_mechanism(LITERATURE / "watt1.yaml")
-    a = build_atlas(mech, analyse(mech), over=["l3"], samples=60)
-    assert a.complete and len(a.cells) >= 2
-    assert all(c.confirmed for c in a.cells if c.second is not None)
+    a = build_atlas(mech, analyse(mech), over=["p"], samples=60)
+    assert a.complete and len(a.cells) >= 4
+    for c in a.cells:
+        if c.second is None:
+            continue
+        if not c.confirmed:
+            lo, hi = c.hidden
+            assert lo.signature() == c.cell.signature() != hi.signature()
+            assert abs(lo.design["p"] - hi.design["p"]) < 0.02
+    # The dyad's walls p ± q ± l3 ± l4 = 0 alone would give confirmed cells everywhere:
+    # the implicit conditions are what cut (they are listed as not walls).
+    assert a.skipped

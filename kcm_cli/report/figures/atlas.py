@@ -64,6 +64,13 @@ def draw_atlas(atlas: "Atlas", path: str, size: Tuple[int, int] = DEFAULT_SIZE) 
                                    colors=INK):
                     t.set_bbox(dict(facecolor="white", alpha=0.75, pad=1.0,
                                     edgecolor="none"))
+        for c in atlas.cells:  # a wall the conditions do not report, located
+            if c.hidden is not None:
+                a, b = c.hidden
+                hx = 0.5 * (a.design[atlas.over[0]] + b.design[atlas.over[0]])
+                hy = 0.5 * (a.design[atlas.over[1]] + b.design[atlas.over[1]])
+                ax.plot([hx], [hy], marker="X", markersize=11, color="white",
+                        markeredgecolor=INK, linestyle="none", zorder=5)
         ax.set_ylabel(atlas.over[1])
         px, py = atlas.design[atlas.over[0]], atlas.design[atlas.over[1]]
         ax.plot([px], [py], marker="*", markersize=16, color="white", markeredgecolor=INK,
@@ -80,8 +87,17 @@ def draw_atlas(atlas: "Atlas", path: str, size: Tuple[int, int] = DEFAULT_SIZE) 
             for i in np.flatnonzero(s[:-1] * s[1:] < 0):
                 x0 = x[i] - vals[i] * (x[i + 1] - x[i]) / (vals[i + 1] - vals[i])
                 ax.axvline(x0, color=WALL, lw=1.1)
-                ax.text(x0, 1.02 + 0.06 * (k % 3), w.text, rotation=0, fontsize=7,
-                        ha="center", va="bottom", transform=ax.get_xaxis_transform())
+                ax.text(x0, 0.98, w.text, rotation=90, fontsize=7, ha="center", va="top",
+                        transform=ax.get_xaxis_transform(),
+                        bbox=dict(facecolor="white", alpha=0.75, pad=1.0, edgecolor="none"))
+        for c in atlas.cells:  # a wall the conditions do not report, located
+            if c.hidden is not None:
+                a, b = c.hidden
+                hx = 0.5 * (a.design[atlas.over[0]] + b.design[atlas.over[0]])
+                ax.axvline(hx, color=WALL, lw=1.1, ls="--")
+                ax.text(hx, 0.02, "unreported wall", rotation=90, fontsize=7, ha="center",
+                        va="bottom", transform=ax.get_xaxis_transform(),
+                        bbox=dict(facecolor="white", alpha=0.75, pad=1.0, edgecolor="none"))
         px = atlas.design[atlas.over[0]]
         ax.plot([px], [0.5], marker="*", markersize=16, color="white", markeredgecolor=INK,
                 linestyle="none", zorder=5)
@@ -89,15 +105,21 @@ def draw_atlas(atlas: "Atlas", path: str, size: Tuple[int, int] = DEFAULT_SIZE) 
         ax.set_ylim(0, 1)
     ax.set_xlim(x[0], x[-1])
     ax.set_xlabel(atlas.over[0])
+    import textwrap
+
     fixed = ", ".join(f"{k}={v:.3g}" for k, v in atlas.design.items() if k not in atlas.over)
-    ax.set_title(f"{atlas.mechanism}" + (f" ({fixed})" if fixed else ""), fontsize=10,
-                 pad=28 if len(atlas.over) == 1 else 6)
+    title = atlas.mechanism + ("\n" + "\n".join(textwrap.wrap(fixed, 70)) if fixed else "")
+    ax.set_title(title, fontsize=9)
     handles = [Patch(facecolor=colours[k], edgecolor=INK, label=k) for k in names]
     handles.append(Patch(facecolor=WALL, label="on a condition (wall)"))
     from matplotlib.lines import Line2D
 
     handles.append(Line2D([], [], marker="*", color="white", markeredgecolor=INK,
                           markersize=12, linestyle="none", label="the file's design"))
+    if any(c.hidden is not None for c in atlas.cells):
+        handles.append(Line2D([], [], marker="X", color="white", markeredgecolor=INK,
+                              markersize=10, linestyle="--" if len(atlas.over) == 1 else "none",
+                              label="a wall the conditions do not report\n(found by tracing)"))
     fig.legend(handles=handles, loc="center left", bbox_to_anchor=(0.67, 0.5),
                fontsize=8, frameon=False, title="cell class", title_fontsize=9)
     save_figure(fig, path, size)
