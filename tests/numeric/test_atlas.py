@@ -204,3 +204,27 @@ def test_watt_atlas_confirmed_or_cut():
     # The dyad's walls p ± q ± l3 ± l4 = 0 alone would give confirmed cells everywhere:
     # the implicit conditions are what cut (they are listed as not walls).
     assert a.skipped
+
+
+def test_rrrp_classical(rrrp):
+    """The RRRP is an offset slider-crank (crank l1 about (0, d0), coupler l2, the slider's
+    pin on a line at height d3 or −d3: the KCM's block at θ = 0 or π). By the
+    slider-crank rule (Norton, ch. 4) the crank J0 turns fully iff l1 + e < l2 for the
+    offset e = |d0 − d3|, resp. d0 + d3, each turning case giving two components (the
+    two assembly modes): the count of components on which J0 turns is predicted."""
+    num = NumericKCM(compile_kcm(rrrp))
+    rng = np.random.default_rng(11)
+    wanted = {0: 1, 2: 1, 4: 1}
+    seen = {0: 0, 2: 0, 4: 0}
+    while any(seen[k] < wanted[k] for k in wanted):
+        d0, l1, l2, d3 = rng.uniform(0.2, 3.0, 4)
+        near, far = l1 + abs(d0 - d3), l1 + d0 + d3
+        if min(abs(l2 - near), abs(l2 - far)) < 0.2:
+            continue
+        expect = 2 * (l2 > near) + 2 * (l2 > far)
+        if seen[expect] >= wanted[expect]:
+            continue
+        seen[expect] += 1
+        cell = cell_of(num, {"d0": d0, "l1": l1, "l2": l2, "d3": d3})
+        got = sum(c.motion("J0").turns for c in cell.components)
+        assert got == expect, (d0, l1, l2, d3, cell)
