@@ -42,6 +42,7 @@ class AtlasCell:
     # When the second design disagrees: the two designs, one on each side, between which
     # bisection located a wall the conditions do not report (and their cells).
     hidden: Optional[Tuple[Cell, Cell]] = None
+    part_of: Optional[int] = None  # a strip's cell split off cell `part_of` at its hidden wall
 
     @property
     def confirmed(self) -> Optional[bool]:
@@ -75,7 +76,16 @@ class Atlas:
 
     @property
     def design_cell(self) -> Optional[int]:
-        """The index of the cell the file's design is in (None: on a wall, or not met)."""
+        """The index of the cell the file's design is in (None: on a wall, or not met). On
+        a slice, the cell of the grid point nearest the design."""
+        if 0 in self.design_signs:
+            return None
+        if self.grid is not None and self.axes:
+            at = tuple(int(np.argmin(np.abs(ax - self.design[n])))
+                       for ax, n in zip(self.axes, self.over))
+            k = int(self.grid[at[::-1]]) if len(at) == 2 else int(self.grid[at[0]])
+            if k >= 0 and self.cells[k].signs == self.design_signs:
+                return k
         for i, c in enumerate(self.cells):
             if c.signs == self.design_signs:
                 return i
@@ -218,6 +228,25 @@ def locate_hidden_wall(mech: Mechanism, a: Cell, b: Cell, deadline: Optional[Dea
     return cl, ch
 
 
+def _split_strip(cells: Tuple[AtlasCell, ...], labels: np.ndarray, x: np.ndarray,
+                 name: str) -> Tuple[AtlasCell, ...]:
+    """On a 1-D strip a located hidden wall is a point: the grid points of the cell beyond
+    it (on the second design's side) become a cell of their own, traced at the second
+    design (`labels` is updated in place)."""
+    out = list(cells)
+    for i, c in enumerate(cells):
+        if c.hidden is None:
+            continue
+        mid = 0.5 * (c.hidden[0].design[name] + c.hidden[1].design[name])
+        side = np.sign(c.second.design[name] - c.cell.design[name])
+        far = (labels == i) & (np.sign(x - mid) == side)
+        if far.any():
+            labels[far] = len(out)
+            out.append(AtlasCell(c.signs, int(far.sum()), c.second, part_of=i))
+            out[i] = dataclasses.replace(c, samples=c.samples - int(far.sum()))
+    return tuple(out)
+
+
 # ---------------------------------------------------------------------------------------
 # The atlas
 
@@ -314,6 +343,8 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
                      + ", ".join(str(i + 1) for i in bad)
                      + ": a wall the conditions do not report cuts them (located by "
                        "bisection between the two designs)")
+    if len(over) == 1 and bad:
+        cells = _split_strip(cells, labels, X[:, names.index(over[0])], over[0])
     grid = labels.reshape(mesh[0].shape) if over else None
     wall_values = (walls.values(X).T.reshape((len(walls),) + mesh[0].shape)
                    if over else None)

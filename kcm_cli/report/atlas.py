@@ -122,7 +122,9 @@ def lines(atlas, path: Optional[str] = None) -> str:
     mine = atlas.design_cell
     for i, c in enumerate(atlas.cells):
         tag = "  <- the file's design" if i == mine else ""
-        out.append(f"cell {i + 1} [{_signs(c.signs)}]: {cell_summary(c.cell)}{tag}")
+        part = (f" (part of cell {c.part_of + 1}, beyond the wall the conditions do not "
+                "report)") if c.part_of is not None else ""
+        out.append(f"cell {i + 1} [{_signs(c.signs)}]: {cell_summary(c.cell)}{tag}{part}")
         if c.cell is not None:
             out.append(f"  representative: {_design(c.cell.design)}")
             for k, comp in enumerate(c.cell.components if c.cell.traced else (), 1):
@@ -158,6 +160,7 @@ def atlas_json(atlas, path: Optional[str] = None) -> Dict:
             "cell": cell_json(c.cell),
             "confirmed": c.confirmed,
             "second": c.second.design if c.second is not None else None,
+            "part_of": None if c.part_of is None else c.part_of + 1,
             "unreported_wall": (None if c.hidden is None else
                                 {"between": [c.hidden[0].design, c.hidden[1].design],
                                  "classes": [class_key(c.hidden[0]),

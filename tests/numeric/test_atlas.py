@@ -201,6 +201,10 @@ def test_watt_atlas_confirmed_or_cut():
             lo, hi = c.hidden
             assert lo.signature() == c.cell.signature() != hi.signature()
             assert abs(lo.design["p"] - hi.design["p"]) < 0.02
+            # On a strip the part beyond the located wall is a cell of its own.
+            i = a.cells.index(c)
+            parts = [d for d in a.cells if d.part_of == i]
+            assert len(parts) == 1 and parts[0].cell.signature() == hi.signature()
     # The dyad's walls p ± q ± l3 ± l4 = 0 alone would give confirmed cells everywhere:
     # the implicit conditions are what cut (they are listed as not walls).
     assert a.skipped
