@@ -153,3 +153,19 @@ def test_atlas_timeout_is_status_3_with_partial_json(capsys):
     a = json.loads(out)
     valid(a, "atlas")
     assert a["complete"] is False and a["notes"]
+
+
+def test_scheduler_option_on_a_local_cluster(capsys, tmp_path):
+    """`--scheduler tcp://HOST:PORT` (a LocalCluster of 2 workers, over TCP) gives
+    byte-identical JSON to `--workers 1` for a design batch (cells on a cluster:
+    tests/numeric/test_atlas_batch.py)."""
+    distributed = pytest.importorskip("distributed")
+    csv = tmp_path / "d.csv"
+    csv.write_text("l1,l2,l3,l4\n1,3.5,2.5,3\n3,3.5,2.5,1\n1.2,3.4,2.4,3\n")
+    args = ["check", FOURBAR, "--designs", str(csv), "--format", "json"]
+    _, one, _ = kcm(capsys, *args, "--workers", "1")
+    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1,
+                                  protocol="tcp", dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://")
+        _, two, _ = kcm(capsys, *args, "--scheduler", cluster.scheduler_address)
+    assert one == two and len(json.loads(one)["designs"]) == 3
