@@ -54,7 +54,7 @@ def main(argv=None) -> int:
             b = check_designs(mech, an, X, workers=workers)
             times.append(time.perf_counter() - t)
         t = time.perf_counter()
-        text = render("designs", "text", b)
+        render("designs", "text", b)
         t_csv = time.perf_counter() - t
         med = statistics.median(times)
         print(f"batch, --workers {workers}: median {med:.3f} s of {args.rounds} = "

@@ -16,10 +16,9 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import math
 import pickle
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 
@@ -243,7 +242,3 @@ def _row_cells(mech, X, S, code, workers, scheduler, deadline):
                                     for c in range(len(first))], workers=workers,
                        scheduler=scheduler, deadline=deadline)
     return tuple(traced), index, all(c is not None for c in traced)
-
-
-def margin_text(x: float) -> str:
-    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.6g}"

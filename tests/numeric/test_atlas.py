@@ -14,7 +14,7 @@ from kcm_cli.numeric.atlas import build_atlas, default_ranges
 from kcm_cli.numeric.cell import angle_motion, cell_of, fourbar_roles
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.singular.analyse import analyse
-from paths import CATALOGUE, LITERATURE
+from paths import LITERATURE
 
 
 @pytest.fixture(scope="module")
