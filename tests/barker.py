@@ -37,8 +37,12 @@ def assembles(a, b, c, d) -> bool:
 
 def barker_class(a, b, c, d) -> str:
     """Barker's type of the four-bar (a, b, c, d). On a wall T_i = 0 (one T zero, the
-    others not) the linkage is a change-point linkage, named after the Grashof type it
-    bounds (Barker's change-point types: the Grashof limit, s + l = p + q)."""
+    others not) the linkage is a change-point linkage (s + l = p + q, the Grashof limit):
+    it moves as the Grashof type on the wall's Grashof side (the neighbouring sign class
+    with an even number of minus signs) and is named after it, "change-point
+    crank-rocker" and so on. (This naming of the walls follows that rule, typed here; it
+    was not checked word for word against Barker's table, whose change-point classes
+    are distinguished the same way by which links turn.)"""
     if not assembles(a, b, c, d):
         return "does not assemble"
     t = t_values(a, b, c, d)
