@@ -76,11 +76,12 @@ def read_designs(path: str, mech: Mechanism, base: Dict[str, float]) -> np.ndarr
         raise DesignsError(f"{path}: cannot read: {err.strerror or err}")
     except UnicodeDecodeError:
         raise DesignsError(f"{path}:1: not UTF-8 text")
-    rows = list(csv.reader(io.StringIO(text)))
-    if not rows or not any(c.strip() for c in rows[0]):
+    first, _, body_text = text.partition("\n")
+    head_row = next(csv.reader([first]), [])
+    if not any(c.strip() for c in head_row):
         raise DesignsError(f"{path}:1: expected a header row of parameter names "
                            f"({', '.join(names)})")
-    header = [c.strip() for c in rows[0]]
+    header = [c.strip() for c in head_row]
     bad = [h for h in header if h not in names]
     if bad:
         raise DesignsError(f"{path}:1: unknown parameter(s) {', '.join(bad)}; the mechanism "
@@ -91,31 +92,38 @@ def read_designs(path: str, mech: Mechanism, base: Dict[str, float]) -> np.ndarr
     if missing:
         raise DesignsError(f"{path}:1: no column and no value in the file for "
                            f"{', '.join(missing)}")
-    body = [r for r in rows[1:]]
-    X = np.tile(np.array([base.get(n, np.nan) if base.get(n) is not None else np.nan
-                          for n in names], float), (len(body), 1))
-    cols = [names.index(h) for h in header]
-    try:
-        vals = np.array(body, dtype=float) if body else np.zeros((0, len(header)))
-        if vals.ndim != 2 or vals.shape[1] != len(header):
+    try:  # numpy's C parser; blank lines are skipped
+        if body_text.strip():
+            vals = np.loadtxt(io.StringIO(body_text), delimiter=",", ndmin=2, dtype=float,
+                              comments=None)
+        else:
+            vals = np.zeros((0, len(header)))
+        if vals.shape[1] != len(header) or not np.isfinite(vals).all():
             raise ValueError
     except ValueError:
-        for k, r in enumerate(body, 2):
-            if len(r) != len(header):
-                raise DesignsError(f"{path}:{k}: {len(r)} value(s), the header has "
-                                   f"{len(header)}")
-            for h, v in zip(header, r):
-                try:
-                    float(v)
-                except ValueError:
-                    raise DesignsError(f"{path}:{k}: {h}: '{v.strip()}' is not a number")
+        _locate(path, header, body_text)
         raise DesignsError(f"{path}: cannot read the designs")
-    bad = ~np.isfinite(vals)
-    if bad.any():
-        k = int(np.argwhere(bad)[0][0])
-        raise DesignsError(f"{path}:{k + 2}: not a finite number")
+    X = np.tile(np.array([base.get(n, np.nan) if base.get(n) is not None else np.nan
+                          for n in names], float), (len(vals), 1))
+    cols = [names.index(h) for h in header]
     X[:, cols] = vals
     return X
+
+
+def _locate(path: str, header, body_text: str) -> None:
+    """Raise the `FILE:LINE: reason` of the first bad row (line 1 is the header)."""
+    for k, r in enumerate(csv.reader(io.StringIO(body_text)), 2):
+        if not r or not "".join(r).strip():
+            continue
+        if len(r) != len(header):
+            raise DesignsError(f"{path}:{k}: {len(r)} value(s), the header has {len(header)}")
+        for h, v in zip(header, r):
+            try:
+                x = float(v)
+            except ValueError:
+                raise DesignsError(f"{path}:{k}: {h}: '{v.strip()}' is not a number")
+            if not np.isfinite(x):
+                raise DesignsError(f"{path}:{k}: {h}: not a finite number")
 
 
 # ---------------------------------------------------------------------------------------

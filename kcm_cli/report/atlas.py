@@ -186,34 +186,38 @@ def atlas_json(atlas, path: Optional[str] = None) -> Dict:
 # ------------------------------------------------------------------ kcm check --designs
 
 
-def _g(x) -> str:
-    return "" if x is None or x != x else f"{x:.6g}"
-
-
 def designs_csv(batch) -> str:
-    """`kcm check --designs` text: CSV, one row per design (docs/commands.md)."""
+    """`kcm check --designs` text: CSV, one row per design (docs/commands.md). Built
+    column by column (100 000 rows in well under a second)."""
     head = ["row", *batch.parameters, "verdict", "margin", "nearest", "factor"]
+    n = len(batch.verdicts)
+    ids = [w.condition for w in batch.walls] + [""]
+    texts = [f'"{w.text}"' for w in batch.walls] + [""]
+    margins = batch.margins
+    verdicts = list(batch.verdicts)
+    if batch.min_margin > 0:
+        close = [v == "regular" and m == m and m < batch.min_margin
+                 for v, m in zip(verdicts, margins.tolist())]
+        verdicts = ["too close" if c else v for v, c in zip(verdicts, close)]
+    cols = [[str(i) for i in range(1, n + 1)]]
+    cols += [["%.10g" % v for v in batch.designs[:, k].tolist()]
+             for k in range(batch.designs.shape[1])]
+    cols.append(verdicts)
+    cols.append(["" if m != m else "%.6g" % m for m in margins.tolist()])
+    near = batch.nearest.tolist()
+    cols.append([ids[k] for k in near])  # −1 (none) picks the trailing ""
+    cols.append([texts[k] for k in near])
     if batch.cells is not None:
         head += ["cell", "class", "components"]
+        names = [f'"{class_key(c)}"' for c in batch.cells] + [""]
+        comps = [str(c.n_components) if c is not None and c.traced else ""
+                 for c in batch.cells] + [""]
+        idx = batch.cell_index.tolist()
+        cols.append([str(c + 1) if c >= 0 else "" for c in idx])
+        cols.append([names[c] for c in idx])
+        cols.append([comps[c] for c in idx])
     out = [",".join(head)]
-    ids = [w.condition for w in batch.walls]
-    texts = [w.text for w in batch.walls]
-    too_close = batch.min_margin > 0
-    for i in range(len(batch.verdicts)):
-        verdict = batch.verdicts[i]
-        m = batch.margins[i]
-        if too_close and verdict == "regular" and m == m and m < batch.min_margin:
-            verdict = "too close"
-        k = int(batch.nearest[i])
-        row = [str(i + 1), *(f"{v:.10g}" for v in batch.designs[i]), verdict, _g(m),
-               ids[k] if k >= 0 else "", f'"{texts[k]}"' if k >= 0 else ""]
-        if batch.cells is not None:
-            c = int(batch.cell_index[i])
-            cell = batch.cells[c] if c >= 0 else None
-            row += [str(c + 1) if c >= 0 else "",
-                    f'"{class_key(cell)}"' if c >= 0 else "",
-                    str(cell.n_components) if cell is not None and cell.traced else ""]
-        out.append(",".join(row))
+    out.extend(",".join(row) for row in zip(*cols))
     for note in batch.notes:
         out.append(f"# note: {note}")
     return "\n".join(out)

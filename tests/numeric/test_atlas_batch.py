@@ -62,7 +62,7 @@ def test_read_designs(tmp_path, fourbar):
     for text, where in [("l1,nope\n1,2\n", ":1: unknown parameter"),
                         ("l1,l2\n1,2\n3,x\n", ":3: l2: 'x' is not a number"),
                         ("l1,l2\n1,2\n3\n", ":3: 1 value(s)"),
-                        ("l1\ninf\n", ":2: not a finite number"),
+                        ("l1\ninf\n", ":2: l1: not a finite number"),
                         ("", ":1: expected a header")]:
         p.write_text(text)
         with pytest.raises(DesignsError, match=re.escape(where)):
