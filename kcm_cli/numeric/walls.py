@@ -69,6 +69,11 @@ class Walls:
                     g = sympy.sympify(g)
                     g = g.xreplace({s: by_name[s.name] for s in g.free_symbols
                                     if s.name in by_name})
+                    if not g.free_symbols:  # a constant: no wall to cross
+                        skipped.append((cond.id, "its factor is identically 0: every design "
+                                                 "is on it" if g == 0 else
+                                        f"its factor {g} never vanishes"))
+                        continue
                     walls.append(Wall(cond.id, cond.corank, g, ordered_sstr(g, self.names)))
             elif cond.all_of:
                 skipped.append((cond.id, "codimension ≥ 2 (all_of): it does not cut the "
