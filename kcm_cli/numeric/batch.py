@@ -200,7 +200,15 @@ def check_designs(mech: Mechanism, analysis: Analysis, X: np.ndarray, cells: boo
         code, margin = np.zeros(0, np.int8), np.zeros(0)
         nearest, S = np.zeros(0, int), np.zeros((0, m), np.int8)
     notes = [f"{cid}: not evaluated per design ({why}); check such a design alone with "
-             "`kcm check`" for cid, why in walls.skipped]
+             "`kcm check`" for cid, why in walls.skipped if cid not in walls.always]
+    if walls.always:
+        # Every design is on these conditions: singular, margin 0 (`kcm check` says so too).
+        on = code == 0
+        code = np.where(on, 1, code).astype(np.int8)
+        margin = np.where(on, 0.0, margin)
+        notes.append("every design is singular: " + ", ".join(walls.always)
+                     + " has a factor identically 0 (the columns nearest/factor name the "
+                       "nearest other wall)")
     if any(not _linear(w) for w in walls.walls):
         notes.append("the margin is the first-order distance |g|/|∇g|: exact for factors "
                      "linear in the parameters, an estimate for the others")

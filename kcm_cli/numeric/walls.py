@@ -82,6 +82,9 @@ class Walls:
                 skipped.append((cond.id, "implicit (system): no factor to evaluate"))
         self.walls = tuple(walls)
         self.skipped = tuple(skipped)
+        # Conditions with a factor identically 0: every design is on them (singular).
+        self.always = tuple(cid for cid, why in skipped if why.startswith("its factor is "
+                                                                          "identically 0"))
         self._f = [_vectorised(w.expr, self.params) for w in walls]
         self._g = [[_vectorised(sympy.diff(w.expr, s), self.params) for s in self.params]
                    for w in walls]

@@ -116,3 +116,16 @@ def test_run_tasks_order_progress_and_deadline():
     assert run_tasks(abs, [-1, -2], workers=2) == [1, 2]
     gone = Deadline(0.0)
     assert run_tasks(abs, [-1, -2], deadline=gone) == [None, None]
+
+
+def test_identically_zero_factor_makes_every_design_singular():
+    """A condition whose factor is identically 0 (the symbolic parallelogram family) is
+    not a wall, and every design of a batch is singular, as `kcm check` says."""
+    from kcm_cli.io.loader import load_mechanism
+    from paths import CORPUS
+
+    mech = load_mechanism(CORPUS / "degenerate_parallelogram_symbolic.yaml")
+    an = analyse(mech)
+    b = check_designs(mech, an, np.array([[1.0, 2.0], [2.0, 2.0]]))
+    assert b.verdicts == ("singular", "singular") and b.margins.tolist() == [0.0, 0.0]
+    assert not check_design(mech, an, {"a": 1.0, "b": 2.0}).regular
