@@ -138,6 +138,7 @@ def test_slider_crank_classical(load_catalogue):
                 [math.sqrt((l - r) ** 2 - e ** 2), math.sqrt((l + r) ** 2 - e ** 2)], abs=0.02)
 
 
+@pytest.mark.slow
 def test_rrrp_atlas_confirmed(rrrp):
     """The RRRP's slice over d0: every cell's label holds at a second design of it."""
     a = build_atlas(rrrp, analyse(rrrp), over=["d0"], samples=80)
