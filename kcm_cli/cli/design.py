@@ -70,7 +70,7 @@ def check(file, overrides, min_margin, designs, with_cell, workers, scheduler, f
 
     mech = load_or_exit(file)
     design = design_or_exit(mech, overrides)
-    if designs:
+    if designs:  # many designs: check_many leaves with the batch's exit status
         from kcm_cli.cli.atlas import check_many
 
         check_many(mech, design, designs, bool(with_cell), min_margin, workers, scheduler,
