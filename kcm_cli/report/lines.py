@@ -63,6 +63,10 @@ def check(r, min_margin: float = 0.0) -> str:
             continue
         state = "ON" if c.on else f"distance {c.nearest.distance:.6g}"
         lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_what(c, c.nearest.factor)}]")
+    if getattr(r, "cell", None) is not None:
+        from kcm_cli.report.atlas import cell_lines
+
+        lines.extend(cell_lines(r.cell))
     if not r.complete:
         lines.append("note: the time budget ran out; conditions may be missing or not fully "
                      "checked")
