@@ -44,9 +44,11 @@ def analysis_of(mech, deadline, witness: bool, share: float = 1.0, kcm=None):
 @click.command("check", short_help="Check a design: regular? margin to the nearest singular design.")
 @mechanism_argument
 @set_option()
-@click.option("--min-margin", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
-              metavar="M", help="Fail (status 1) when the nearest singular design is closer "
-                                "than M, in the parameters' own units.")
+@click.option("--min-margin", type=click.FloatRange(min=0.0), default=None,
+              metavar="M", help="Fail (status 1) when the nearest verified singular design "
+                                "is closer than M (the metric of docs/commands.md: lengths "
+                                "in their units, angles weighed by L), or when no margin "
+                                "could be computed.")
 @text_or_json_option
 @timeout_option
 def check(file, overrides, min_margin, fmt, deadline):

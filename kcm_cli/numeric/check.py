@@ -1,28 +1,44 @@
-"""Design check: is a numeric design on a Grashof-type condition, and how far is it from one?
+"""Design check: is a numeric design singular, and how far is it from a singular one?
 
 `Mechanism` + `Analysis` (its Grashof-type conditions) + a design δ0 → `CheckResult`.
-Every condition is evaluated at δ0, and the distance from δ0 to its zero set is computed in
-the design space, in the parameters' own units (Euclidean on the raw values, angles in
-radians), respecting the declared assumptions (`positive` parameters stay ≥ 0):
 
-- a factor g (the design is on the condition when g = 0): the first-order distance
-  |g(δ0)| / |∇g(δ0)|, then the exact one, min |δ − δ0| subject to g(δ) = 0, by the
-  Gauss–Newton projection followed by SLSQP (`numeric.distance`);
-- `all_of` (codimension ≥ 2): the same with all equations at once (least-squares projection,
-  then SLSQP), each equation split into its factors;
-- `system` (implicit): min over (δ, unknowns) with the system's equations as constraints,
-  started from the condition's witness and from the best fit of the unknowns at δ0
-  (`numeric.check_system`).
+1. **Candidates.** Every condition is evaluated at δ0 and the distance from δ0 to its zero
+   set is computed in the scale-free metric of `numeric.distance` (lengths in their units,
+   angle parameters modulo 2π weighed by L, the RMS of the design's lengths), respecting
+   the declared assumptions (`positive` parameters stay ≥ 0):
 
-The margin is the distance to the nearest condition; a design is regular when the margin is
-above a small tolerance (1e-9 of the design's size).
+   - factors g (on the condition when one vanishes): every factor's first-order distance
+     |g(δ0)| / |∇g(δ0)|, then the exact one, min d(δ, δ0) subject to g(δ) = 0, for the
+     `EXACT` nearest to first order (and any within `WITHIN` × the nearest);
+   - `all_of` (simultaneous equations): the same with all equations at once, each split
+     into its factors;
+   - `system` (implicit): the unknowns fitted at δ0 (on it when the relative residual is
+     ≤ 1e-9), else min over (δ, unknowns) with the system as constraints
+     (`numeric.check_system`).
+
+2. **Verification.** A condition's equations are necessary, not sufficient: a loop's factor
+   vanishes also where the rest of the mechanism cannot close around the loop's singular
+   configuration. So a candidate design counts only where it is *realised*: it has a
+   configuration with F = 0 and a self-stress λ ≠ 0 (JFᵀλ = 0) supported exactly on the
+   condition's support (`numeric.realise`; an explicit `region` of the condition, when the
+   analysis gives one, is evaluated instead). Candidates are verified nearest first, up to
+   `VERIFY` per condition, until the nearest realised one is known; a condition farther than
+   that is not verified (`realised` None).
+
+The margin is the distance to the nearest *verified* singular design (corank 1: the
+corank-2 sets lie inside them); the design is singular when a realised candidate is within
+the tolerance (1e-9 of the design's size in the metric). Every length ×1000 gives the same
+verdicts and nearest conditions and the margin ×1000 (the metric, the residuals and every
+solver tolerance are relative to L).
 """
 from __future__ import annotations
 
 import itertools
-from typing import Dict, List, Optional
+import math
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+import sympy
 
 from kcm_cli.deadline import Deadline
 from kcm_cli.singular.conditions import Analysis, Condition
@@ -30,78 +46,176 @@ from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 from kcm_cli.io.printing import ordered_sstr
 from kcm_cli.numeric.check_result import CheckResult, ConditionCheck, Nearest, search_note
-from kcm_cli.numeric.check_system import check_system
+from kcm_cli.numeric.check_system import check_system, pose_hint
 from kcm_cli.numeric.distance import Fn, Space, canonical, first_order, nearest_on, split_factors
 from kcm_cli.numeric.work import Work
 
+EXACT = 4  # factors per condition whose exact distance is computed (nearest first order)
+WITHIN = 3.0  # ... and every factor within this × the nearest first-order distance
+VERIFY = 3  # candidates per condition verified numerically, nearest first
 
-def _check_factors(cond: Condition, space: Space, by_name, work: Work) -> ConditionCheck:
-    """On the condition when any factor g vanishes: the nearest design over the factors."""
-    best: Optional[Nearest] = None
+
+# ------------------------------------------------------------------------- candidates
+
+
+def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
+                       ) -> Tuple[List[Nearest], bool]:
+    """The nearest design on each of the condition's most promising factors, nearest
+    first; and whether every factor was looked at."""
+    fns = [Fn(canonical(g, by_name), space.params) for g in cond.factors]
+    fos = [first_order(f, space.x0, space) for f in fns]
+    order = sorted(range(len(fns)), key=lambda k: fos[k])
+    lead = fos[order[0]] if order else math.inf
+    chosen = [k for n, k in enumerate(order)
+              if n < EXACT or (math.isfinite(lead) and fos[k] <= WITHIN * lead)]
+    cands: List[Nearest] = []
     done = True
-    for k, g in enumerate(cond.factors):
-        if k and work.stop():
+    for n, k in enumerate(chosen):
+        if n and work.stop():
             done = False
             break
-        expr = canonical(g, by_name)
-        f = Fn(expr, space.params)
+        f = fns[k]
         val = f(space.x0)
-        fo = first_order(f, space.x0)
-        if val == 0:
-            x = space.x0.copy()
-        else:
-            x = nearest_on([f], space, work)
+        x = space.x0.copy() if val == 0 else nearest_on([f], space, work)
         if x is None:
             continue
-        d = float(np.linalg.norm(x - space.x0))
-        cand = Nearest(cond.id, ordered_sstr(expr, space.names), d, space.as_dict(x), fo, val)
-        if best is None or cand.distance < best.distance:
-            best = cand
-    on = best is not None and best.distance <= space.tol
-    if not done:
-        note = (f"partly checked: the time budget ran out after {k} of {len(cond.factors)} "
-                "factors")
-    else:
-        note = "" if best else "no real design on any factor was reached"
-    return ConditionCheck(cond.id, cond.corank, "factors", on, best, note, done)
+        cands.append(Nearest(cond.id, ordered_sstr(f.expr, space.names), space.distance(x),
+                             space.as_dict(x), fos[k], val))
+    cands.sort(key=lambda c: c.distance)
+    return cands, done
 
 
-def _check_all_of(cond: Condition, space: Space, by_name, work: Work, top: int = 2,
-                  max_combos: int = 64) -> ConditionCheck:
-    """On the condition when all its equations vanish at once."""
+def _all_of_candidates(cond: Condition, space: Space, by_name, work: Work, top: int = 2,
+                       max_combos: int = 16) -> Tuple[List[Nearest], bool]:
+    """The nearest designs where all the condition's equations vanish at once."""
     # Each simultaneous equation may be a product; the set is the union over choices of one
     # factor per equation. Try the factors nearest to first order.
     choices = []
-    done = True
     for e in cond.all_of:
         if work.stop():
-            done = False
-            break
+            return [], False
         fs = [Fn(canonical(a, by_name), space.params) for a in split_factors(e)]
-        fs.sort(key=lambda f: first_order(f, space.x0))
+        fs.sort(key=lambda f: first_order(f, space.x0, space))
         choices.append(fs[:top])
-    best: Optional[Nearest] = None
-    combos = itertools.islice(itertools.product(*choices), max_combos) if done else ()
-    for k, combo in enumerate(combos):
+    cands: List[Nearest] = []
+    done = True
+    for k, combo in enumerate(itertools.islice(itertools.product(*choices), max_combos)):
         if k and work.stop():
             done = False
             break
         x = nearest_on(list(combo), space, work)
         if x is None:
             continue
-        d = float(np.linalg.norm(x - space.x0))
-        if best is None or d < best.distance:
-            text = "; ".join(ordered_sstr(f.expr, space.names) for f in combo)
-            best = Nearest(cond.id, text, d, space.as_dict(x))
-    on = best is not None and best.distance <= space.tol
-    note = search_note(done, best, "no real design on the simultaneous set was reached")
-    return ConditionCheck(cond.id, cond.corank, "all_of", on, best, note, done)
+        text = "; ".join(ordered_sstr(f.expr, space.names) for f in combo)
+        cands.append(Nearest(cond.id, text, space.distance(x), space.as_dict(x)))
+    cands.sort(key=lambda c: c.distance)
+    return cands, done
+
+
+# ----------------------------------------------------------------------- verification
+
+
+class Verifier:
+    """`numeric.realise` on candidate designs, the numeric KCM made once (on first use)."""
+
+    def __init__(self, mech: Mechanism, space: Space, work: Work, kcm=None):
+        self.mech, self.space, self.work = mech, space, work
+        self._kcm, self._num = kcm, None
+
+    @property
+    def num(self):
+        if self._num is None:
+            from kcm_cli.kinematics.kcm import compile_kcm
+            from kcm_cli.numeric.lambdified import NumericKCM
+
+            self._num = NumericKCM(self._kcm or compile_kcm(self.mech))
+        return self._num
+
+    def pose_names(self) -> Tuple[str, ...]:
+        from kcm_cli.io.model import pose_names
+
+        return tuple(n for link in self.mech.mobile_links for n in pose_names(link))
+
+    def realise(self, cond: Condition, cand: Nearest, hints=()):
+        from kcm_cli.numeric.realise import realise
+
+        delta = np.array([cand.design[n] for n in self.space.names])
+        support = cond.support or tuple(sorted({j for loop in cond.loops for j in loop}))
+        return realise(self.num, delta, support, self.space.L, work=self.work,
+                       hints=[h for h in hints if h])
+
+
+def region_holds(cond: Condition, design: Dict[str, float]) -> Optional[bool]:
+    """The condition's explicit `region` (when the analysis states one) at `design`: True
+    inside, False outside, None when there is none or its form is not one evaluated here
+    (a sequence of sympy relations in the design, or objects with `holds(design)`)."""
+    region = getattr(cond, "region", None)
+    if not region:
+        return None
+    items = region if isinstance(region, (list, tuple)) else (region,)
+    subs = {sympy.Symbol(k, real=True): v for k, v in design.items()}
+    for item in items:
+        if hasattr(item, "holds"):
+            ok = item.holds(design)
+        elif isinstance(item, sympy.Basic) and getattr(item, "is_Relational", False):
+            named = item.xreplace({s: sympy.Symbol(s.name, real=True) for s in item.free_symbols})
+            value = named.xreplace(subs)
+            if value.free_symbols:
+                return None
+            lhs, rhs = (float(sympy.N(value.lhs)), float(sympy.N(value.rhs)))
+            tol = 1e-9 * max(1.0, abs(lhs), abs(rhs))
+            ok = bool(sympy.Rel(lhs, rhs, value.rel_op)) or abs(lhs - rhs) <= tol
+        else:
+            return None
+        if ok is None:
+            return None
+        if not ok:
+            return False
+    return True
+
+
+def _verified(cand: Nearest, rz) -> Nearest:
+    from dataclasses import replace
+
+    return replace(cand, realised=rz.found, residual=float(rz.residual),
+                   sigma_min=None if math.isnan(rz.sigma) else float(rz.sigma),
+                   pose=dict(rz.pose) if rz.found else {})
+
+
+def _unrealised_note(cand: Nearest, rz, space: Space) -> str:
+    where = (f"at distance {cand.distance:.6g}" if cand.distance > space.tol
+             else "at this design")
+    base = f"{cand.factor} = 0 holds {where}, but no configuration there has a self-stress on its support"
+    if rz is None:
+        return base + " (outside the condition's region)"
+    if rz.rest_gap is not None and rz.rest_gap > 1e-6:
+        return (base + f": in the support's singular configuration the rest cannot close "
+                f"(joint {rz.gap_joint} misses by {rz.rest_gap * space.L:.3g}, "
+                f"{rz.rest_gap:.3g} L)")
+    if not rz.support_found:
+        return base + " (no singular configuration of the support was reached)"
+    return base + f" (best residual {rz.residual:.2g} L)"
+
+
+# ------------------------------------------------------------------------------ check
+
+
+def compact_parts(cond: Condition) -> Tuple[str, ...]:
+    """The texts of the condition's compact parts (which hold together), then of its
+    qualifiers."""
+    form = cond.compact_form
+    if form is None:
+        return ()
+    return (tuple(p.text() for p in form.parts)
+            + tuple(w.text() for w in getattr(form, "where", ())))
+
 
 
 def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
-                 deadline: Optional[Deadline] = None) -> CheckResult:
-    """Evaluate every condition of `analysis` at the design (file values overridden by
-    `design`, a {name: value} mapping) and find the nearest singular design.
+                 deadline: Optional[Deadline] = None, kcm=None) -> CheckResult:
+    """Check the design (file values overridden by `design`, a {name: value} mapping)
+    against every condition of `analysis`: the verdict, the margin to the nearest verified
+    singular design, and each condition's nearest design (module docstring).
 
     >>> from pathlib import Path
     >>> import kcm_cli
@@ -109,39 +223,114 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     >>> from kcm_cli.singular.analyse import analyse
     >>> mech = load_mechanism(Path(kcm_cli.__file__).parents[1] / "mechanisms" / "rrrp.yaml")
     >>> r = check_design(mech, analyse(mech), {"d0": 0.5, "l1": 2, "l2": 1.5, "d3": 1})
-    >>> r.regular, r.nearest.factor
-    (False, 'd0 + l1 - l2 - d3')
+    >>> r.regular, r.nearest.factor, r.nearest.realised
+    (False, 'd0 + l1 - l2 - d3', True)
     """
     x0 = resolve_design(mech, design).vector
     space = Space(mech, x0)
     by_name = {p.name: p.symbol for p in mech.parameters}
-    checks: List[ConditionCheck] = []
     notes: List[str] = list(analysis.notes)
     complete = analysis.complete
     work = Work(deadline)
+    verifier = Verifier(mech, space, work, kcm)
+
+    # 1. Candidates, per condition.
+    rows = []  # (cond, kind, candidates, done, note, hints)
     for cond in analysis.conditions:
+        hints = []
+        if cond.witness is not None and cond.witness.found:
+            hints.append(dict(cond.witness.pose))
         if work.stop():
-            # Out of time: say so instead of going on.
-            checks.append(ConditionCheck(cond.id, cond.corank, "none", False, None,
-                                         "not checked: the time budget ran out", False))
-            complete = False
+            rows.append((cond, "none", [], False, "not checked: the time budget ran out", hints))
         elif cond.factors:
-            checks.append(_check_factors(cond, space, by_name, work))
+            cands, done = _factor_candidates(cond, space, by_name, work)
+            note = search_note(done, cands[0] if cands else None,
+                               "no real design on any factor was reached")
+            rows.append((cond, "factors", cands, done, note, hints))
         elif cond.all_of:
-            checks.append(_check_all_of(cond, space, by_name, work))
+            cands, done = _all_of_candidates(cond, space, by_name, work)
+            note = search_note(done, cands[0] if cands else None,
+                               "no real design on the simultaneous set was reached")
+            rows.append((cond, "all_of", cands, done, note, hints))
         elif cond.system is not None:
-            checks.append(check_system(cond, space, by_name, work))
+            cc, hint = check_system(cond, space, by_name, work,
+                                    pose_names=verifier.pose_names())
+            hints.insert(0, pose_hint(hint, verifier.pose_names()))
+            cands = [cc.nearest] if cc.nearest is not None else []
+            rows.append((cond, "system", cands, cc.complete, cc.note, hints))
         else:
-            checks.append(ConditionCheck(cond.id, cond.corank, "none", False, None,
-                                         "the condition has no equations to evaluate"))
+            rows.append((cond, "none", [], True, "the condition has no equations to evaluate",
+                         hints))
+
+    # 2. Verification, nearest candidates first, until the nearest realised one is known.
+    realised: Dict[int, Nearest] = {}
+    unrealised: Dict[int, Tuple[Nearest, str]] = {}
+    queue = sorted(((c.distance, n, k) for n, (cond, _, cands, _, _, _) in enumerate(rows)
+                    for k, c in enumerate(cands[:VERIFY])), key=lambda t: (t[0], t[1], t[2]))
+    margin = math.inf
+    for dist, n, k in queue:
+        cond, _, cands, _, _, hints = rows[n]
+        if n in realised:
+            continue
+        if cond.corank >= 2 and dist > space.tol:
+            continue  # inside its loops' conditions: never nearer than they are
+        if dist > margin and cond.corank == 1:
+            break
+        if work.stop():
+            complete = False
+            break
+        cand = cands[k]
+        inside = region_holds(cond, cand.design)
+        if inside is False:
+            if n not in unrealised:
+                unrealised[n] = (cand, _unrealised_note(cand, None, space))
+            continue
+        if inside:
+            from dataclasses import replace
+
+            realised[n] = replace(cand, realised=True)
+            if cond.corank == 1:
+                margin = min(margin, dist)
+            continue
+        rz = verifier.realise(cond, cand, hints)
+        if rz.found:
+            realised[n] = _verified(cand, rz)
+            if cond.corank == 1:
+                margin = min(margin, dist)
+        elif n not in unrealised:
+            unrealised[n] = (_verified(cand, rz), _unrealised_note(cand, rz, space))
+
+    # 3. The per-condition results.
+    checks: List[ConditionCheck] = []
+    for n, (cond, kind, cands, done, note, _) in enumerate(rows):
+        un = unrealised.get(n)
+        if n in realised:
+            best = realised[n]
+        elif cands and n not in unrealised:
+            best = cands[0]  # not verified: farther than the margin (or corank ≥ 2)
+        else:
+            best = None
+        on = best is not None and best.realised is True and best.distance <= space.tol
+        parts = [note] if note else []
+        if un is not None:
+            parts.append(un[1])
+            if best is None:
+                parts.append("no verified singular design on it was reached"
+                             + (f" within the first {VERIFY} candidates" if len(cands) > 1
+                                else ""))
+        checks.append(ConditionCheck(cond.id, cond.corank, kind, on, best, "; ".join(parts),
+                                     done, un[0] if un else None, compact_parts(cond)))
     complete = complete and all(c.complete for c in checks)
-    reached = [c for c in checks if c.nearest is not None]
-    # Nearest overall; on ties the lower corank (the corank-2 sets lie inside corank 1).
-    reached.sort(key=lambda c: (c.nearest.distance, c.corank, c.id))
-    nearest = reached[0].nearest if reached else None
+    verified = [c for c in checks if c.nearest is not None and c.nearest.realised
+                and c.corank == 1]
+    verified.sort(key=lambda c: (c.nearest.distance, c.id))
+    nearest = verified[0].nearest if verified else None
     margin = nearest.distance if nearest else None
     regular = not any(c.on for c in checks)
     if margin is not None and margin <= space.tol:
         margin = 0.0
+    if any(c.unrealised is not None and c.unrealised.distance <= space.tol for c in checks):
+        notes.append("a condition's equations hold at this design, but it has no singular "
+                     "configuration there (see the condition's note): regular")
     return CheckResult(analysis.mechanism, space.as_dict(x0), regular, margin, nearest,
-                       tuple(checks), space.tol, complete, tuple(notes))
+                       tuple(checks), space.tol, complete, tuple(notes), space.L)

@@ -1,14 +1,21 @@
 """The design check of an implicit condition: E(δ, z) = 0 for some values z of its
 unknowns (a `System`: the chain statics of several loops, Eqs. 13 and 18, kept unsolved).
 
+Scale-free throughout: the design in the coordinates ξ of `numeric.distance` (lengths / L),
+the unknowns that are pose translations in units of L too (angles and force multipliers as
+they are), each equation divided by the size of its gradient (or of its value) at the
+point it is fitted from, so that its residual reads as a distance in units of L.
+
 Is δ0 on it? Fit z with δ held at δ0 (least squares from the witness's values and seeded
-random starts). How far is it? min |δ − δ0|² over (δ, z) subject to E(δ, z) = 0 (SLSQP),
-started from the witness and from the best fit at δ0.
+random starts); on it when the fit's relative residual is ≤ `ON` (1e-9). How far is it?
+min d(δ, δ0)² over (δ, z) subject to E(δ, z) = 0 (SLSQP), started from the witness and from
+the best fit at δ0. The fitted z is also handed to `numeric.realise` as a start for the
+configuration (its unknowns are pose parameters).
 """
 from __future__ import annotations
 
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import sympy
@@ -18,10 +25,12 @@ from kcm_cli.numeric.distance import Space, canonical
 from kcm_cli.numeric.work import Work
 
 LATE = "not checked: the time budget ran out"
+ON = 1e-9  # relative residual of a fit that solves the system
 
 
 class SystemProblem:
-    """E(δ, z) of an implicit condition as numbers, with its sparse Jacobian.
+    """E(δ, z) of an implicit condition as numbers, with its sparse Jacobian, in scaled
+    variables w = (ξ, z̃).
 
     The Jacobian is built entry by entry where a variable occurs: a big system (hundreds of
     equations, each in a few unknowns) is sparse, and its dense symbolic Jacobian alone
@@ -29,11 +38,17 @@ class SystemProblem:
     building it.
     """
 
-    def __init__(self, cond, space: Space, by_name, work: Work):
+    def __init__(self, cond, space: Space, by_name, work: Work, pose_names=()):
         sysm = cond.system
+        self.space = space
         self.eqs = [canonical(e, by_name) for e in sysm.equations]
         self.unknowns = [canonical(u, by_name) for u in sysm.unknowns]
         self.n, self.m = len(space.params), len(self.unknowns)
+        pose = set(pose_names)
+        self.zunit = np.array([space.L if (u.name in pose and u.name[:2] in ("x_", "y_"))
+                               else 1.0 for u in self.unknowns])
+        self.is_angle = np.array([u.name.startswith("theta_") for u in self.unknowns], bool)
+        self.unit = np.concatenate([space.unit, self.zunit])
         allv = list(space.params) + list(self.unknowns)
         self._E = sympy.lambdify([allv], self.eqs, modules="numpy")
         col = {v: k for k, v in enumerate(allv)}
@@ -50,116 +65,173 @@ class SystemProblem:
         self._rows = np.array([w[0] for w in where], dtype=int)
         self._cols = np.array([w[1] for w in where], dtype=int)
         self._entries = len(entries)
+        self.norms = np.ones(len(self.eqs))
 
-    def res(self, z) -> np.ndarray:
-        return np.array(self._E(z), dtype=float).reshape(len(self.eqs))
+    # raw variables v = unit · w
+    def _res_raw(self, v) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            return np.array(self._E(v), dtype=float).reshape(len(self.eqs))
 
-    def jac(self, z) -> np.ndarray:
+    def _jac_raw(self, v) -> np.ndarray:
         out = np.zeros((len(self.eqs), self.n + self.m))
         if self._entries:
-            values = np.array(self._DE(z), dtype=float).reshape(self._entries)
+            with np.errstate(all="ignore"):
+                values = np.array(self._DE(v), dtype=float).reshape(self._entries)
             out[self._rows, self._cols] = values
         return out
+
+    def normalise_at(self, w) -> None:
+        """Divide each equation by the size of its gradient (in w) at `w` (its value if
+        the gradient vanishes, 1 if both do): residuals then read in units of L."""
+        v = w * self.unit
+        J = self._jac_raw(v) * self.unit
+        r = self._res_raw(v)
+        n = np.linalg.norm(J, axis=1)
+        n = np.where(np.isfinite(n) & (n > 0), n, np.where(np.isfinite(r) & (r != 0),
+                                                          np.abs(r), 1.0))
+        self.norms = n
+
+    def res(self, w) -> np.ndarray:
+        return self._res_raw(np.asarray(w, float) * self.unit) / self.norms
+
+    def jac(self, w) -> np.ndarray:
+        return (self._jac_raw(np.asarray(w, float) * self.unit) * self.unit) / self.norms[:, None]
 
     def text(self) -> str:
         """The equations, as the check reports them."""
         return "; ".join(map(str, self.eqs))
 
 
-def check_system(cond, space: Space, by_name, work: Work, starts: int = 12):
-    """The `ConditionCheck` of an implicit condition (see the module docstring)."""
-    if work.stop():
-        return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False)
-    problem = SystemProblem(cond, space, by_name, work)
+def fit_system(cond, space: Space, by_name, work: Work, pose_names=(), starts: int = 12):
+    """(problem, z at δ0 in raw units or None, relative residual, finished)."""
+    problem = SystemProblem(cond, space, by_name, work, pose_names)
     if not problem.ready:
-        return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False)
-    z_starts, L = _unknown_starts(cond, problem.unknowns, space, starts)
-    best_z, best_r, done = _fit_at_design(problem, space, z_starts, work)
-    if best_z is not None and best_r <= 1e-10:
+        return problem, None, math.inf, False
+    z_starts = _unknown_starts(cond, problem, space, starts)
+    zt, r, done = _fit_at_design(problem, space, z_starts, work)
+    z = None if zt is None else zt * problem.zunit
+    return problem, z, r, done
+
+
+def check_system(cond, space: Space, by_name, work: Work, starts: int = 12, pose_names=()):
+    """The `ConditionCheck` of an implicit condition (see the module docstring), and the
+    fitted unknowns at δ0 as {name: value} (None when no fit was made)."""
+    if work.stop():
+        return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False), None
+    problem, z, r, done = fit_system(cond, space, by_name, work, pose_names, starts)
+    if not problem.ready:
+        return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False), None
+    hint = None if z is None else {u.name: float(v) for u, v in zip(problem.unknowns, z)}
+    if z is not None and r <= ON:
         return ConditionCheck(cond.id, cond.corank, "system", True,
                               Nearest(cond.id, problem.text(), 0.0,
-                                      space.as_dict(space.x0.copy())))
-    dz_starts = []
-    w = cond.witness
-    if w is not None:
-        wd = np.array([float(w.design.get(nm, v)) for nm, v in zip(space.names, space.x0)])
-        dz_starts.append(np.concatenate([wd, z_starts[0]]))
-    if best_z is not None:
-        dz_starts.append(np.concatenate([space.x0, best_z]))
-    best, finished = _nearest_design(problem, space, dz_starts, L, work)
+                                      space.as_dict(space.x0.copy()))), hint
+    w_starts = []
+    wit = cond.witness
+    if wit is not None and wit.found:
+        wd = np.array([float(wit.design.get(nm, v)) for nm, v in zip(space.names, space.x0)])
+        z0 = np.array([float(wit.pose.get(u.name, wit.design.get(u.name, 0.0)))
+                       for u in problem.unknowns])
+        w_starts.append(np.concatenate([wd / space.unit, z0 / problem.zunit]))
+    if z is not None:
+        w_starts.append(np.concatenate([space.xi0, z / problem.zunit]))
+    best, finished = _nearest_design(problem, space, w_starts, work)
     best = None if best is None else Nearest(cond.id, problem.text(), best[0],
                                              space.as_dict(best[1]))
     on = best is not None and best.distance <= space.tol
     note = search_note(done and finished, best, "no real solution of the system was reached")
-    return ConditionCheck(cond.id, cond.corank, "system", on, best, note, done and finished)
+    return (ConditionCheck(cond.id, cond.corank, "system", on, best, note, done and finished),
+            hint)
 
 
-def _unknown_starts(cond, unknowns: Sequence[sympy.Symbol], space: Space, starts: int
-                    ) -> Tuple[List[np.ndarray], float]:
-    """Starts for the unknowns z — the witness's values first, then `starts` seeded normal
-    ones at the design's length scale L — and L."""
+def _unknown_starts(cond, problem: SystemProblem, space: Space, starts: int
+                    ) -> List[np.ndarray]:
+    """Starts for the scaled unknowns z̃ — the witness's values first, then `starts` seeded
+    ones (angles uniform, the rest standard normal)."""
     rng = np.random.default_rng(0)
-    x0 = space.x0
-    L = max(1.0, float(np.median(np.abs(x0[x0 != 0]))) if np.any(x0) else 1.0)
     out = []
     w = cond.witness
-    if w is not None:
+    if w is not None and w.found:
         out.append(np.array([float(w.pose.get(u.name, w.design.get(u.name, 0.0)))
-                             for u in unknowns]))
-    out += [L * rng.standard_normal(len(unknowns)) for _ in range(starts)]
-    return out, L
+                             for u in problem.unknowns]) / problem.zunit)
+    for _ in range(starts):
+        z = rng.standard_normal(problem.m)
+        z[problem.is_angle] = rng.uniform(-math.pi, math.pi, int(problem.is_angle.sum()))
+        out.append(z)
+    return out
 
 
 def _fit_at_design(problem: SystemProblem, space: Space, z_starts: Sequence[np.ndarray],
                    work: Work) -> Tuple[Optional[np.ndarray], float, bool]:
-    """The best least-squares fit of z with δ held at δ0: (z, max |E|, finished)."""
+    """The best least-squares fit of z̃ with δ held at δ0: (z̃, relative max |E|,
+    finished). Each fit's residual is measured with the equations normalised at the point
+    it reached (a relative residual: the value of each equation over its gradient)."""
     from scipy.optimize import least_squares
 
-    n, x0 = problem.n, space.x0
+    n, xi0 = problem.n, space.xi0
 
-    def r_at(z):
-        return problem.res(np.concatenate([x0, z]))
-
-    def j_at(z):
-        return problem.jac(np.concatenate([x0, z]))[:, n:]
+    def w_of(z):
+        return np.concatenate([xi0, z])
 
     method = "lm" if len(problem.eqs) >= problem.m else "trf"
     best_z, best_r = None, math.inf
-    for z0 in z_starts:
-        if work.stop():
+    for k, z0 in enumerate(z_starts):
+        if k and work.stop():
             return best_z, best_r, False
+        problem.normalise_at(w_of(z0))
         try:
-            sol = least_squares(r_at, z0, jac=j_at, method=method, xtol=1e-15, ftol=1e-15,
-                                gtol=1e-15, max_nfev=2000)
+            with np.errstate(all="ignore"):
+                sol = least_squares(lambda z: problem.res(w_of(z)),
+                                    z0, jac=lambda z: problem.jac(w_of(z))[:, n:],
+                                    method=method, xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                                    max_nfev=400)
         except ValueError:
             continue
-        r = float(np.max(np.abs(sol.fun), initial=0.0))
+        problem.normalise_at(w_of(sol.x))
+        rr = problem.res(w_of(sol.x))
+        r = float(np.max(np.abs(rr), initial=0.0)) if np.all(np.isfinite(rr)) else math.inf
         if r < best_r:
             best_z, best_r = sol.x, r
+        if best_r <= ON:
+            break
     return best_z, best_r, True
 
 
 def _nearest_design(problem: SystemProblem, space: Space, starts: Sequence[np.ndarray],
-                    L: float, work: Work) -> Tuple[Optional[Tuple[float, np.ndarray]], bool]:
-    """min |δ − δ0|² over (δ, z) with E(δ, z) = 0 from each start: ((distance, δ) of the
-    nearest feasible solution or None, finished)."""
+                    work: Work) -> Tuple[Optional[Tuple[float, np.ndarray]], bool]:
+    """min |ξ − ξ0|² over (ξ, z̃) with E = 0 from each start: ((distance, δ) of the nearest
+    feasible solution or None, finished)."""
     from scipy.optimize import minimize
 
-    n, m, x0 = problem.n, problem.m, space.x0
+    n, m, xi0 = problem.n, problem.m, space.xi0
     bounds = space.bounds + [(None, None)] * m
     best = None
     for s in starts:
         if work.stop():
             return best, False
-        sol = minimize(lambda z: float((z[:n] - x0) @ (z[:n] - x0)), s,
-                       jac=lambda z: np.concatenate([2 * (z[:n] - x0), np.zeros(m)]),
-                       method="SLSQP", bounds=bounds,
-                       constraints=[{"type": "eq", "fun": problem.res, "jac": problem.jac}],
-                       options={"maxiter": 500, "ftol": 1e-16})
-        z = sol.x
-        if np.max(np.abs(problem.res(z)), initial=0.0) > 1e-7 * max(1.0, L):
+        problem.normalise_at(s)
+        with np.errstate(all="ignore"):
+            sol = minimize(lambda w: float((w[:n] - xi0) @ (w[:n] - xi0)), s,
+                           jac=lambda w: np.concatenate([2 * (w[:n] - xi0), np.zeros(m)]),
+                           method="SLSQP", bounds=bounds,
+                           constraints=[{"type": "eq", "fun": problem.res,
+                                         "jac": problem.jac}],
+                           options={"maxiter": 300, "ftol": 1e-16})
+        w = sol.x
+        problem.normalise_at(w)
+        rr = problem.res(w)
+        if not np.all(np.isfinite(rr)) or np.max(np.abs(rr), initial=0.0) > 1e-7:
             continue
-        d = float(np.linalg.norm(z[:n] - x0))
+        x = space.wrapped(w[:n] * space.unit)
+        d = space.distance(x)
         if best is None or d < best[0]:
-            best = (d, z[:n])
+            best = (d, x)
     return best, True
+
+
+def pose_hint(hint: Optional[Dict[str, float]], pose_names) -> Dict[str, float]:
+    """The fitted unknowns that are pose parameters (a start for the configuration)."""
+    if not hint:
+        return {}
+    names = set(pose_names)
+    return {k: v for k, v in hint.items() if k in names}

@@ -1,10 +1,29 @@
-"""Distances in the design space: from a design δ0 to the zero set of a condition's
-equations g_i(δ) = 0, in the parameters' own units (Euclidean on the raw values, angles in
-radians), respecting the declared assumptions (`positive` parameters stay ≥ 0).
+"""Distances in the design space, scale-free: from a design δ0 to the zero set of a
+condition's equations g_i(δ) = 0, respecting the declared assumptions (`positive`
+parameters stay ≥ 0).
 
-First order, |g(δ0)| / |∇g(δ0)|; exactly, min |δ − δ0| subject to g_i(δ) = 0, by the
-Gauss–Newton projection (`numeric.solve`) followed by SLSQP, from δ0 and, for a curved set,
-a few deterministic perturbations of it.
+The metric
+----------
+L = the RMS of the design's length (non-`angle`) parameters at δ0 (1 when there are none,
+or all are 0). The distance of two designs is
+
+    d(δ, δ0)² = Σ_lengths (δ_i − δ0_i)² + L² Σ_angles wrap(δ_i − δ0_i)²,
+
+wrap to (−π, π]: an angle parameter enters only through sin and cos (docs/format.md), so
+it is compared modulo 2π, and it weighs as an arc of radius L. Every length ×1000 gives
+L ×1000 and every distance ×1000. The work is done in the dimensionless coordinates
+ξ = δ / L (lengths) and ξ = δ (angles), with each g_i divided by the size of its gradient
+at ξ0 (so its value reads as a distance in units of L); every tolerance is relative.
+
+The nearest point
+-----------------
+First order, |g(δ0)| / |∇g(δ0)| (in the metric above). Exactly, min d(δ, δ0) subject to
+g_i(δ) = 0, by the closest-point Newton iteration (project ξ0 onto the linearisation of the
+set at the current point, repeat; quadratic near a well-curved set), falling back on SLSQP
+when the bounds are active or the iteration does not settle; from ξ0 and, for a curved
+set, a few seeded perturbations of it. Gradients are exact: complex-step differentiation
+of the lambdified factor (no symbolic differentiation), symbolic only for factors with
+non-analytic pieces (Abs, sign, Piecewise).
 """
 from __future__ import annotations
 
@@ -18,22 +37,50 @@ from kcm_cli.io.model import Mechanism
 from kcm_cli.numeric.solve import gauss_newton
 from kcm_cli.numeric.work import Work
 
+TWO_PI = 2.0 * math.pi
+_NON_ANALYTIC = (sympy.Abs, sympy.sign, sympy.Piecewise, sympy.Max, sympy.Min,
+                 sympy.floor, sympy.ceiling, sympy.Heaviside, sympy.re, sympy.im)
+
+
+def wrap(a):
+    """Angles to (−π, π]."""
+    a = np.asarray(a, dtype=float)
+    out = np.mod(a + math.pi, TWO_PI) - math.pi
+    return np.where(out <= -math.pi, out + TWO_PI, out)
+
 
 class Fn:
-    """A scalar expression g(δ) with its gradient, over the full design vector."""
+    """A scalar expression g(δ) with its exact gradient, over the full design vector."""
 
     def __init__(self, expr: sympy.Expr, params: Sequence[sympy.Symbol]):
         self.expr = expr
         self.params = tuple(params)
-        grad = [sympy.diff(expr, s) for s in params]
-        self._f = sympy.lambdify([params], expr, modules="numpy")
-        self._g = sympy.lambdify([params], grad, modules="numpy")
+        self._f = sympy.lambdify([list(params)], expr, modules="numpy")
+        self._analytic = not expr.has(*_NON_ANALYTIC)
+        self._g = None
 
     def __call__(self, x) -> float:
-        return float(self._f(np.asarray(x, float)))
+        with np.errstate(all="ignore"):
+            v = self._f(np.asarray(x, float))
+        v = complex(v)
+        return v.real if abs(v.imag) <= 1e-12 * max(1.0, abs(v.real)) else math.nan
 
     def grad(self, x) -> np.ndarray:
-        return np.array(self._g(np.asarray(x, float)), dtype=float).reshape(len(self.params))
+        x = np.asarray(x, float)
+        n = len(x)
+        if self._analytic:
+            h = 1e-30 * np.maximum(1.0, np.abs(x))
+            X = x[:, None] + 1j * np.diag(h)  # column k: x + i h_k e_k
+            with np.errstate(all="ignore"):
+                v = np.broadcast_to(np.asarray(self._f(X), dtype=complex), (n,))
+            g = v.imag / h
+            if np.all(np.isfinite(g)):
+                return g.astype(float)
+        if self._g is None:
+            grad = [sympy.diff(self.expr, s) for s in self.params]
+            self._g = sympy.lambdify([list(self.params)], grad, modules="numpy")
+        with np.errstate(all="ignore"):
+            return np.array(self._g(x), dtype=float).reshape(n)
 
 
 def canonical(expr, by_name: Dict[str, sympy.Symbol]) -> sympy.Expr:
@@ -57,18 +104,55 @@ def split_factors(expr: sympy.Expr) -> List[sympy.Expr]:
     return out or [expr]
 
 
+def length_scale_of(mech: Mechanism, x) -> float:
+    """L: the RMS of the length (non-angle) parameters of the design `x` (1 if none or all
+    zero)."""
+    x = np.asarray(x, float)
+    lengths = np.array([v for p, v in zip(mech.parameters, x) if not p.angle], float)
+    if lengths.size == 0 or not np.any(lengths):
+        return 1.0
+    return float(np.sqrt(np.mean(lengths ** 2)))
+
+
 class Space:
-    """The design space: the start δ0, bounds from the assumptions, and the tolerance
-    (1e-9 of the design's size) below which a distance is 0."""
+    """The design space at δ0: the metric (module docstring), bounds from the assumptions,
+    and the tolerance below which a distance is 0 (1e-9 of the design's size |δ0|, in the
+    metric)."""
 
     def __init__(self, mech: Mechanism, delta0: np.ndarray):
         self.mech = mech
         self.params = mech.design_symbols
         self.names = [p.name for p in mech.parameters]
         self.x0 = np.asarray(delta0, float)
-        self.lower = np.array([0.0 if p.positive else -np.inf for p in mech.parameters])
+        self.angle = np.array([p.angle for p in mech.parameters], bool)
+        self.positive = np.array([p.positive for p in mech.parameters], bool)
+        self.L = length_scale_of(mech, self.x0)
+        self.unit = np.where(self.angle, 1.0, self.L)  # δ = unit · ξ
+        self.xi0 = self.x0 / self.unit
+        self.lower = np.where(self.positive, 0.0, -np.inf)
         self.bounds = [(0.0, None) if p.positive else (None, None) for p in mech.parameters]
-        self.tol = 1e-9 * max(1.0, float(np.linalg.norm(self.x0)))
+        self.size = self.L * max(1.0, float(np.linalg.norm(self.xi0)))
+        self.tol = 1e-9 * self.size
+
+    # ------------------------------------------------------------- coordinates, metric
+
+    def x_of(self, xi) -> np.ndarray:
+        return np.asarray(xi, float) * self.unit
+
+    def xi_of(self, x) -> np.ndarray:
+        return np.asarray(x, float) / self.unit
+
+    def wrapped(self, x) -> np.ndarray:
+        """The same design with every angle parameter within π of δ0's."""
+        x = np.array(x, dtype=float)
+        x[self.angle] = self.x0[self.angle] + wrap(x[self.angle] - self.x0[self.angle])
+        return x
+
+    def distance(self, x) -> float:
+        """d(δ, δ0) of the module docstring."""
+        d = (np.asarray(x, float) - self.x0) / self.unit
+        d[self.angle] = wrap(d[self.angle])
+        return self.L * float(np.linalg.norm(d))
 
     def clip(self, x):
         return np.maximum(x, self.lower)
@@ -77,69 +161,138 @@ class Space:
         return {n: float(v) for n, v in zip(self.names, x)}
 
 
-def project(fns: Sequence[Fn], x: np.ndarray, space: Space, maxit: int = 60):
-    """Projection onto {g_i = 0} by the one Gauss–Newton ("full" minimum-norm steps from x,
-    kept within the assumptions' bounds); None when it does not reach the set."""
-    s = gauss_newton(lambda y: np.array([f(y) for f in fns]),
-                     lambda y: np.array([f.grad(y) for f in fns]), x, tol=1e-13,
-                     final_tol=1e-10, relative=True, maxit=maxit, rule="full",
-                     lower=space.lower)
+class Scaled:
+    """The equations g_i in ξ, each divided by the size of its gradient at the start (its
+    value then reads as a distance in units of L)."""
+
+    def __init__(self, fns: Sequence[Fn], space: Space):
+        self.fns, self.space = list(fns), space
+        x0 = space.x0
+        norms = []
+        for f in self.fns:
+            g = f.grad(x0) * space.unit
+            n = float(np.linalg.norm(g)) if np.all(np.isfinite(g)) else 0.0
+            if not n > 0:
+                v = abs(f(x0))
+                n = v if math.isfinite(v) and v > 0 else 1.0
+            norms.append(n)
+        self.norms = np.array(norms)
+
+    def r(self, xi) -> np.ndarray:
+        x = self.space.x_of(xi)
+        return np.array([f(x) for f in self.fns]) / self.norms
+
+    def jac(self, xi) -> np.ndarray:
+        x = self.space.x_of(xi)
+        return np.array([f.grad(x) * self.space.unit for f in self.fns]) / self.norms[:, None]
+
+
+def first_order(f: Fn, x0, space: Optional[Space] = None) -> float:
+    """|g(δ0)| / |∇g(δ0)| in the metric, the distance to {g = 0} to first order (0 on it,
+    inf where the gradient vanishes off it)."""
+    g = f(x0)
+    if g == 0:
+        return 0.0
+    grad = f.grad(x0)
+    if space is not None:
+        grad = grad * space.unit / space.L  # ∂g/∂(metric units)
+    n = float(np.linalg.norm(grad))
+    if not math.isfinite(g):
+        return math.inf
+    return abs(g) / n if n > 0 else math.inf
+
+
+def _closest_newton(sc: Scaled, start: np.ndarray, maxit: int = 40) -> Optional[np.ndarray]:
+    """ξ0 projected onto the linearisation of {g = 0} at the current point, repeated:
+    converges to the point of the set nearest ξ0 (its normal through ξ0); None when it does
+    not settle."""
+    xi0 = sc.space.xi0
+    xi = np.array(start, float)
+    for _ in range(maxit):
+        r = sc.r(xi)
+        A = sc.jac(xi)
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(A))) or not np.any(A):
+            return None
+        rhs = A @ (xi0 - xi) + r
+        y = xi0 - A.T @ np.linalg.lstsq(A @ A.T, rhs, rcond=None)[0]
+        step = float(np.linalg.norm(y - xi))
+        if step > 10.0 * (1.0 + float(np.linalg.norm(xi0))):
+            return None  # ran off: the linearisation is no guide here
+        xi = y
+        if step <= 1e-13 * (1.0 + float(np.linalg.norm(xi))):
+            break
+    r = sc.r(xi)
+    if not np.all(np.isfinite(r)) or float(np.max(np.abs(r))) > 1e-10:
+        return None
+    return xi
+
+
+def project(sc: Scaled, xi: np.ndarray, maxit: int = 60) -> Optional[np.ndarray]:
+    """Projection onto {g_i = 0} by the one Gauss–Newton ("full" minimum-norm steps from ξ,
+    kept within the bounds); None when it does not reach the set."""
+    lower = sc.space.lower / sc.space.unit
+    s = gauss_newton(sc.r, sc.jac, xi, tol=1e-13, final_tol=1e-10, relative=True,
+                     maxit=maxit, rule="full", lower=lower)
     return s.x if s.converged else None
 
 
-def _slsqp(fns: Sequence[Fn], start: np.ndarray, space: Space) -> Optional[np.ndarray]:
-    """min |δ − δ0|² subject to g_i(δ) = 0 and the bounds, from `start`, polished by
-    `project`; None when the polish does not reach the set."""
+def _slsqp(sc: Scaled, start: np.ndarray) -> Optional[np.ndarray]:
+    """min |ξ − ξ0|² subject to g_i = 0 and the bounds, from `start`, polished by `project`;
+    None when the polish does not reach the set."""
     from scipy.optimize import minimize
 
-    x0 = space.x0
-    cons = [{"type": "eq", "fun": f, "jac": f.grad} for f in fns]
-    sol = minimize(lambda x: float((x - x0) @ (x - x0)), start, jac=lambda x: 2 * (x - x0),
-                   method="SLSQP", constraints=cons, bounds=space.bounds,
-                   options={"maxiter": 300, "ftol": 1e-16})
-    # Polish onto the set exactly (SLSQP stops at ~1e-8 feasibility).
-    return project(fns, sol.x, space, maxit=20)
+    xi0 = sc.space.xi0
+    cons = [{"type": "eq", "fun": sc.r, "jac": sc.jac}]
+    with np.errstate(all="ignore"):
+        sol = minimize(lambda z: float((z - xi0) @ (z - xi0)), start,
+                       jac=lambda z: 2 * (z - xi0), method="SLSQP", constraints=cons,
+                       bounds=sc.space.bounds, options={"maxiter": 200, "ftol": 1e-16})
+    return project(sc, sol.x, maxit=20)
+
+
+def _in_bounds(space: Space, xi: np.ndarray) -> bool:
+    return bool(np.all(xi[space.positive] >= 0.0))
 
 
 def nearest_on(fns: Sequence[Fn], space: Space, work: Work) -> Optional[np.ndarray]:
-    """The point of {all g_i = 0} nearest to δ0 (None if no real point was reached); when
-    `work` is exhausted no further start is tried (the first one always is)."""
-    best = None
-    starts = [space.x0]
-    # A few deterministic perturbations guard against a projection that lands on a far
-    # sheet of a curved zero set.
-    rng = np.random.default_rng(0)
-    size = max(1.0, float(np.linalg.norm(space.x0)))
+    """The design of {all g_i = 0} nearest to δ0 in the metric (angles wrapped to within π
+    of δ0's), or None if no real point was reached; when `work` is exhausted no further
+    start is tried (the first one always is)."""
+    sc = Scaled(fns, space)
+    xi0 = space.xi0
+    starts = [xi0]
     if any(not is_linear(f) for f in fns):
-        starts += [space.clip(space.x0 + 0.05 * size * rng.standard_normal(len(space.x0)))
-                   for _ in range(3)]
+        # A few deterministic perturbations guard against a projection that lands on a far
+        # sheet of a curved zero set.
+        rng = np.random.default_rng(0)
+        scale = 0.05 * max(1.0, float(np.linalg.norm(xi0)))
+        starts += [np.maximum(xi0 + scale * rng.standard_normal(len(xi0)),
+                              space.lower / space.unit) for _ in range(3)]
+    best, best_d = None, math.inf
     for k, s in enumerate(starts):
         if k and work.stop():
             break
-        p = project(fns, s, space)
-        cands = [p] if p is not None else []
-        q = _slsqp(fns, p if p is not None else s, space)
-        if q is not None:
-            cands.append(q)
+        cands = []
+        p = _closest_newton(sc, s)
+        if p is not None and _in_bounds(space, p):
+            cands.append(p)
+        else:
+            q = project(sc, s)
+            q = _slsqp(sc, q if q is not None else s)
+            if q is not None:
+                cands.append(q)
         for c in cands:
-            if best is None or np.linalg.norm(c - space.x0) < np.linalg.norm(best - space.x0):
-                best = c
+            x = space.wrapped(space.x_of(c))
+            d = space.distance(x)
+            if d < best_d:
+                best, best_d = x, d
     return best
 
 
 def is_linear(f: Fn) -> bool:
     """Whether g is a polynomial of degree ≤ 1 (its zero set a plane: one start is enough)."""
     try:
-        return sympy.Poly(f.expr, *[s for s in f.params if s in f.expr.free_symbols]).total_degree() <= 1
+        gens = [s for s in f.params if s in f.expr.free_symbols]
+        return sympy.Poly(f.expr, *gens).total_degree() <= 1
     except (sympy.PolynomialError, sympy.GeneratorsNeeded):
         return False
-
-
-def first_order(f: Fn, x0) -> float:
-    """|g(δ0)| / |∇g(δ0)|, the distance to {g = 0} to first order (0 on it, inf where the
-    gradient vanishes off it)."""
-    g = f(x0)
-    n = float(np.linalg.norm(f.grad(x0)))
-    if g == 0:
-        return 0.0
-    return abs(g) / n if n > 0 else math.inf

@@ -271,20 +271,33 @@ def check(r, min_margin: Optional[float] = None) -> Dict:
             out["first_order"] = number(n.first_order)
         if n.value is not None:
             out["value"] = n.value
+        out["realised"] = n.realised
+        if n.realised is not None:
+            out["residual"] = number(n.residual) if n.residual is not None else None
+            out["sigma_min"] = number(n.sigma_min) if n.sigma_min is not None else None
+        if n.pose:
+            out["pose"] = n.pose
         return out
 
     obj = {"design": r.design, "regular": r.regular,
            "margin": number(r.margin) if r.margin is not None else None,
            "nearest": near(r.nearest)}
+    obj["scale"] = number(r.scale)
+    obj["relative_margin"] = (number(r.relative_margin) if r.relative_margin is not None
+                              else None)
     if min_margin is not None:
         obj["min_margin"] = min_margin
         obj["passed"] = r.passes(min_margin)
+        if not obj["passed"]:
+            obj["reason"] = r.failure(min_margin)
     obj["mechanism"] = r.mechanism
     obj["complete"] = r.complete
     obj["conditions"] = [{"id": c.id, "corank": c.corank, "kind": c.kind, "on": c.on,
                           "nearest": near(c.nearest), **({"note": c.note} if c.note else {}),
+                          **({"unrealised": near(c.unrealised)} if c.unrealised else {}),
                           **({} if c.complete else {"complete": False})}
                          for c in r.conditions]
+    obj["notes"] = list(r.notes)
     return obj
 
 

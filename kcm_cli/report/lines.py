@@ -16,35 +16,59 @@ def _fmt_design(d: Dict[str, float]) -> str:
     return ", ".join(f"{k}={v:.6g}" for k, v in d.items()) or "(no parameters)"
 
 
-def check(r, min_margin: float = 0.0) -> str:
+def _parts(c, limit: int = 200) -> str:
+    """Every part of a condition's compact form ("A and B, qualifier"), each shortened to
+    an equal share of `limit` so that none is cut off."""
+    parts = list(c.parts) or ([c.nearest.factor + " = 0"] if c.nearest else [])
+    if not parts:
+        return ""
+    share = max(24, limit // len(parts))
+    heads = [p for p in parts if not p.startswith("and ")]
+    quals = [p for p in parts if p.startswith("and ")]
+    return (" and ".join(_short(p, share) for p in heads)
+            + "".join(", " + _short(q, share) for q in quals))
+
+
+def check(r, min_margin: Optional[float] = None) -> str:
     """The `kcm check` text: verdict, margin, nearest singular design, every condition."""
     lines = [f"{r.mechanism}: design {_fmt_design(r.design)}"]
     on = [c for c in r.conditions if c.on]
     if on:
         for c in on:
-            lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0)")
+            lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0), "
+                         "verified: a configuration with a self-stress on its support")
     elif r.nearest is None:
-        lines.append(("regular" if r.complete else "regular as far as checked")
-                     + ": no condition has a real singular design within reach")
+        verdict = ("regular" if r.complete else "regular as far as checked")
+        if not r.passes(min_margin):
+            verdict = f"FAILED --min-margin {min_margin:g}"
+        lines.append(verdict + ": no verified singular design within reach")
     else:
         verdict = ("regular" if r.complete else "regular as far as checked") \
             if r.passes(min_margin) else f"TOO CLOSE (margin below --min-margin {min_margin:g})"
-        lines.append(f"{verdict}: margin {r.margin:.6g} to {r.nearest.id}")
+        lines.append(f"{verdict}: margin {r.margin:.6g} to {r.nearest.id} "
+                     f"({r.relative_margin:.4g} L, L = {r.scale:.6g})")
     if r.nearest is not None and not on:
         n = r.nearest
         fo = f" (first order {n.first_order:.6g})" if n.first_order is not None else ""
         lines.append(f"nearest singular design: {_fmt_design(n.design)}")
         lines.append(f"  on {_short(n.factor)} = 0, distance {n.distance:.6g}{fo}")
+    reason = r.failure(min_margin)
+    if reason and not on:
+        lines.append(f"failed: {reason}")
     lines.append("conditions:")
     for c in r.conditions:
+        head = f"  {c.id} (corank {c.corank}): "
         if c.nearest is None:
-            lines.append(f"  {c.id} (corank {c.corank}): {c.note}")
-            continue
-        state = "ON" if c.on else f"distance {c.nearest.distance:.6g}"
-        what = c.nearest.factor
-        if c.kind == "system":
-            what = f"system of {what.count(';') + 1} equation(s)"
-        lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_short(what)}]")
+            state = "no verified singular design"
+        elif c.on:
+            state = "ON"
+        else:
+            state = f"distance {c.nearest.distance:.6g}"
+            if c.nearest.realised is None:
+                state += " (not verified)"
+        lines.append(f"{head}{state}  [{_parts(c)}]")
+        if c.note:
+            lines.append(f"    note: {c.note}")
     if not r.complete:
         lines.append("note: the time budget ran out; conditions may be missing or not fully "
                      "checked")

@@ -1,0 +1,408 @@
+"""Is a condition realised at a design? A configuration with a self-stress on its support.
+
+A condition's factor (or system) is only necessary: a design on it is singular only when
+the mechanism has, at that design, a configuration u with
+
+    F(u; δ) = 0,   JF(u; δ)ᵀ λ = 0,   |λ| = 1,   λ = 0 off the support S,
+
+every joint of S carrying part of λ — the support in its singular configuration AND the
+rest of the mechanism closed around it (a loop's factor vanishes, but the other dyad may
+not reach). `realise` searches for one, in three stages, all seeded:
+
+1. the support alone: F = 0 on S's rows and the self-stress on S, from random starts
+   (angles uniform, translations solved linearly), over the links S touches — the
+   support's singular configurations;
+2. the rest around each of them: F = 0 on the other links with the support's held (least
+   squares; its smallest residual is how far the rest is from closing), then the whole
+   system from there;
+3. the whole system from assembled configurations of the whole mechanism (C-space points
+   with the smallest σ of S's rows first).
+
+Scale-free: translations in units of L (the RMS of the design's lengths), each row of F
+divided by its unit (an R row by L; a P joint's direction row by |r+||r−|, its line row by
+L|r−|), so the residual reads as a distance in units of L. Found when that residual is
+≤ `RESIDUAL` and σ_min/σ_max of the scaled JF ≤ `SIGMA`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import sympy
+
+from kcm_cli.io.model import JointType, Mechanism
+from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.numeric.poses import angle_mask, wrap_pose
+from kcm_cli.numeric.solve import gauss_newton
+from kcm_cli.numeric.work import Work
+
+RESIDUAL = 1e-9  # max |scaled residual| at a realised singular configuration (units of L)
+SIGMA = 1e-7  # σ_min/σ_max of the scaled JF there
+LOADED = 1e-6  # a support joint carries load when its part of |λ| = 1 is above this
+
+
+@dataclass(frozen=True)
+class Realisation:
+    """What `realise` found at one design."""
+
+    found: bool
+    residual: float  # smallest scaled residual of the whole singular system reached
+    sigma: float  # σ_min/σ_max of the scaled JF at the best point (nan if none)
+    pose: Dict[str, float] = field(default_factory=dict)
+    rest_gap: Optional[float] = None  # stage 2: how far the rest is from closing (× L)
+    gap_joint: Optional[str] = None  # the joint of the rest that misses most
+    support_found: bool = False  # stage 1 found the support's singular configuration
+
+
+class Units:
+    """The scaling of the module docstring at one design."""
+
+    def __init__(self, num: NumericKCM, delta: np.ndarray, L: float):
+        mech = num.kcm.mechanism
+        self.L = L
+        self.col = np.where(angle_mask(num), 1.0, L)
+        subs = dict(zip(mech.design_symbols, [float(v) for v in delta]))
+        rho = []
+        for jn, k in num.kcm.rows:
+            j = mech.joint(jn)
+            if j.type is JointType.R:
+                rho.append(L)
+                continue
+            nrm = [_norm(d, subs) for d in j.directions]  # |r+|, |r−|
+            rho.append(nrm[0] * nrm[1] if k == 0 else L * nrm[1])
+        self.row = np.maximum(np.array(rho, float), 1e-300)
+
+
+def _norm(vec, subs) -> float:
+    v = [complex(sympy.sympify(e).xreplace(subs).evalf()).real for e in vec]
+    return math.hypot(*v) or 1.0
+
+
+class StressSystem:
+    """The scaled singular system on rows `rows` and columns `cols` (a mask) at a fixed
+    design, the other columns held at `base`: unknowns z = (ũ on cols, λ on rows)."""
+
+    def __init__(self, num: NumericKCM, delta, units: Units, rows: Sequence[int],
+                 cols: np.ndarray, base: np.ndarray, eq_rows: Optional[Sequence[int]] = None):
+        self.num, self.delta, self.units = num, np.asarray(delta, float), units
+        self.rows = np.array(list(rows), int)
+        self.eq = np.array(list(range(num.c)) if eq_rows is None else list(eq_rows), int)
+        self.cols = np.asarray(cols, bool)
+        self.base = np.array(base, float)
+        self.nc = int(self.cols.sum())
+        self.angles = angle_mask(num) & self.cols
+        self.fast = fast_jacobian(num)
+
+    def u_of(self, z):
+        u = self.base.copy()
+        u[self.cols] = z[:self.nc] * self.units.col[self.cols]
+        return u
+
+    def residual(self, z):
+        u = self.u_of(z)
+        lam = z[self.nc:]
+        F = self.num.F(u, self.delta)[self.eq] / self.units.row[self.eq]
+        J = self.num.J(u, self.delta)
+        Js = (J[self.rows] / self.units.row[self.rows, None]) * self.units.col
+        stat = (Js.T @ lam)[self.cols]
+        return np.concatenate([F, stat, [lam @ lam - 1.0]])
+
+    def jacobian(self, z):
+        u = self.u_of(z)
+        lam = z[self.nc:]
+        J = self.num.J(u, self.delta)
+        cu = self.units.col
+        Jsc = (J / self.units.row[:, None]) * cu  # scaled JF
+        top = np.hstack([Jsc[np.ix_(self.eq, self.cols)], np.zeros((len(self.eq), len(lam)))])
+        # ∂/∂ũ of (scaled J_S)ᵀλ: complex step on each moving column whose JF entries
+        # depend on it (every angle; a translation through a P joint's line row).
+        mid = np.zeros((self.nc, self.nc + len(lam)))
+        colidx = np.flatnonzero(self.cols)
+        pos = {c: k for k, c in enumerate(colidx)}
+        h = 1e-30
+        w = lam / self.units.row[self.rows]
+        ang = np.flatnonzero(self.cols & self.fast.moves)
+        if len(ang):
+            U = np.repeat(u.astype(complex)[:, None], len(ang), axis=1)
+            U[ang, np.arange(len(ang))] += 1j * h
+            dJ = self.fast(U, self.delta).imag / h  # (k, c, p): ∂JF/∂θ for each angle
+            for k, c in enumerate(ang):
+                mid[:, pos[c]] = ((dJ[k][self.rows].T @ w) * cu)[self.cols] * cu[c]
+        mid[:, self.nc:] = Jsc[np.ix_(self.rows, self.cols)].T
+        bottom = np.concatenate([np.zeros(self.nc), 2 * lam])[None, :]
+        return np.vstack([top, mid, bottom])
+
+    def start_lambda(self, u) -> np.ndarray:
+        J = self.num.J(u, self.delta)
+        Js = ((J / self.units.row[:, None]) * self.units.col)[np.ix_(self.rows, self.cols)]
+        U, _, _ = np.linalg.svd(Js)
+        return U[:, -1]
+
+
+class FastJacobian:
+    """JF at many poses at once: its non-constant entries lambdified entry by entry, so a
+    (p, m) array of poses (complex allowed) gives m matrices in one call."""
+
+    def __init__(self, num: NumericKCM):
+        J = num.kcm.jacobian()
+        self.c, self.p = J.shape
+        args = list(num.pose) + list(num.params)
+        self.const = np.zeros((self.c, self.p))
+        self.where, exprs = [], []
+        for i in range(self.c):
+            for k in range(self.p):
+                e = J[i, k]
+                if e.free_symbols & set(num.pose):
+                    self.where.append((i, k))
+                    exprs.append(e)
+                else:
+                    self.const[i, k] = 0.0 if e == 0 else np.nan  # design-only: per call
+                    if e != 0:
+                        self.where.append((i, k))
+                        exprs.append(e)
+        self._f = sympy.lambdify(args, exprs, modules="numpy", cse=True)
+        self.rows = np.array([w[0] for w in self.where], int)
+        self.cols = np.array([w[1] for w in self.where], int)
+        self.np = len(num.pose)
+        used = set()
+        for e in exprs:
+            used |= e.free_symbols
+        self.moves = np.array([s in used for s in num.pose], bool)  # JF depends on it
+
+    def __call__(self, U, delta) -> np.ndarray:
+        U = np.asarray(U)
+        m = U.shape[1]
+        vals = self._f(*U, *np.asarray(delta, float))
+        out = np.zeros((m, self.c, self.p), dtype=U.dtype)
+        for n, v in enumerate(vals):
+            out[:, self.rows[n], self.cols[n]] = v
+        return out
+
+
+_FAST: Dict[int, Tuple[NumericKCM, FastJacobian]] = {}
+
+
+def fast_jacobian(num: NumericKCM) -> FastJacobian:
+    """The `FastJacobian` of `num`, made once."""
+    hit = _FAST.get(id(num))
+    if hit is None or hit[0] is not num:
+        hit = (num, FastJacobian(num))
+        _FAST[id(num)] = hit
+    return hit[1]
+
+
+def _solve(ss: StressSystem, z0, max_nfev: int = 150) -> Tuple[np.ndarray, float]:
+    from scipy.optimize import least_squares
+
+    with np.errstate(all="ignore"):
+        try:
+            sol = least_squares(ss.residual, z0, jac=ss.jacobian, method="lm", xtol=1e-15,
+                                ftol=1e-15, gtol=1e-15, max_nfev=max_nfev)
+            z = sol.x
+        except (ValueError, np.linalg.LinAlgError):
+            return np.asarray(z0, float), math.inf
+        s = gauss_newton(ss.residual, ss.jacobian, z, tol=1e-14, maxit=12, rule="decrease")
+    err = s.error
+    return s.x, err if math.isfinite(err) else math.inf
+
+
+def _linear_translations(num, u, delta, cols, eq):
+    """F is affine in the translations: solve those of `cols` exactly for the rows `eq`."""
+    mask = ~angle_mask(num) & cols
+    if not mask.any():
+        return u
+    u = np.array(u, float)
+    u[mask] = 0.0
+    r0 = num.F(u, delta)[eq]
+    Jt = num.J(u, delta)[np.ix_(eq, np.flatnonzero(mask))]
+    u[mask] = -np.linalg.lstsq(Jt, r0, rcond=None)[0]
+    return u
+
+
+def _assemble(num, delta, units, u, cols, eq) -> Tuple[np.ndarray, float]:
+    """F = 0 on rows `eq` moving `cols` (least squares, scaled): (u, max scaled |F|)."""
+    from scipy.optimize import least_squares
+
+    cu = units.col[cols]
+    rho = units.row[eq]
+
+    def r(z):
+        v = u.copy()
+        v[cols] = z * cu
+        return num.F(v, delta)[eq] / rho
+
+    def j(z):
+        v = u.copy()
+        v[cols] = z * cu
+        return (num.J(v, delta)[np.ix_(eq, np.flatnonzero(cols))] / rho[:, None]) * cu
+
+    with np.errstate(all="ignore"):
+        try:
+            sol = least_squares(r, u[cols] / cu, jac=j, method="trf", xtol=1e-14, ftol=1e-14,
+                                gtol=1e-14, max_nfev=200)
+        except (ValueError, np.linalg.LinAlgError):
+            return u, math.inf
+    v = u.copy()
+    v[cols] = sol.x * cu
+    res = r(sol.x)
+    return v, float(np.max(np.abs(res), initial=0.0))
+
+
+def _scaled_sigma(num, delta, units, u) -> float:
+    J = (num.J(u, delta) / units.row[:, None]) * units.col
+    s = np.linalg.svd(J, compute_uv=False)
+    if len(s) < num.c:
+        return 0.0
+    return float(s[-1] / max(s[0], 1e-300))
+
+
+def _loaded(num, rows, lam) -> bool:
+    share: Dict[str, float] = {}
+    for i, l in zip(rows, lam):
+        jn = num.kcm.rows[i][0]
+        share[jn] = share.get(jn, 0.0) + l * l
+    return all(math.sqrt(v) > LOADED for v in share.values())
+
+
+def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int = 0,
+            work: Optional[Work] = None, support_starts: int = 16, rest_starts: int = 6,
+            whole_starts: int = 24, hints: Sequence[Dict[str, float]] = ()) -> Realisation:
+    """Search for a singular configuration with its self-stress on `support` at the design
+    `delta` (module docstring). `hints` are partial poses ({pose name: value}, e.g. the
+    unknowns of the condition's implicit system fitted at this design, or its witness)
+    tried first: the hinted columns held, the others assembled, then the whole system."""
+    delta = np.asarray(delta, float)
+    kcm = num.kcm
+    mech: Mechanism = kcm.mechanism
+    units = Units(num, delta, L)
+    sup = set(support)
+    rows = [i for i, (jn, _) in enumerate(kcm.rows) if jn in sup]
+    if not rows:
+        return Realisation(False, math.inf, math.nan)
+    links = set()
+    for jn in sup:
+        links.update(mech.joint(jn).links)
+    names = kcm.pose.names
+    scols = np.array([kcm.pose.link_of(s) in links for s in kcm.pose.symbols], bool)
+    allc = np.ones(num.p, bool)
+    everything = list(range(num.c))
+    rng = np.random.default_rng(seed)
+    amask = angle_mask(num)
+    best = (math.inf, None, math.nan)  # (residual, u, sigma)
+    gap, gap_joint, support_found = None, None, False
+
+    def accept(ss, z, err):
+        nonlocal best
+        u = ss.u_of(z)
+        if err < best[0]:
+            best = (err, u, math.nan)
+        if err > RESIDUAL:
+            return False
+        sig = _scaled_sigma(num, delta, units, u)
+        best = (err, u, sig) if err <= best[0] else best
+        return sig <= SIGMA and _loaded(num, rows, z[ss.nc:])
+
+    def done(u, err):
+        sig = _scaled_sigma(num, delta, units, u)
+        pose = {n: float(v) for n, v in zip(names, wrap_pose(u, amask))}
+        return Realisation(True, err, sig, pose, gap, gap_joint, True)
+
+    def random_u(cols, eq, u=None):
+        """Random angles and linearly solved translations on `cols` (the rest of `u`
+        kept)."""
+        r = np.where(amask, rng.uniform(-math.pi, math.pi, num.p), rng.normal(0.0, L, num.p))
+        u = r if u is None else np.where(cols, r, u)
+        return _linear_translations(num, u, delta, cols, eq)
+
+    def stop():
+        return work is not None and work.stop()
+
+    whole = bool(scols.all()) and len(rows) == num.c
+    rest = ~scols
+    rest_rows = [i for i in everything if i not in set(rows)]
+    found_cfg: List[np.ndarray] = []
+    # Stage 0: the hints.
+    index = {n: k for k, n in enumerate(names)}
+    for hint in hints:
+        if stop():
+            break
+        held = np.zeros(num.p, bool)
+        u = random_u(allc, everything)
+        for n, v in hint.items():
+            if n in index:
+                held[index[n]] = True
+                u[index[n]] = v
+        for _ in range(3):
+            if held.any() and (~held).any():
+                u = random_u(~held, everything, u)
+                u, _ = _assemble(num, delta, units, u, ~held, everything)
+            ss = StressSystem(num, delta, units, rows, allc, u)
+            z, err = _solve(ss, np.concatenate([u / units.col, ss.start_lambda(u)]))
+            if accept(ss, z, err):
+                return done(ss.u_of(z), err)
+    # Stages 1 and 2: the support alone, then the rest around each new configuration.
+    for _ in range(support_starts):
+        if stop():
+            break
+        u0 = random_u(scols, rows)
+        ss = StressSystem(num, delta, units, rows, scols, u0, eq_rows=rows)
+        z0 = np.concatenate([u0[scols] / units.col[scols], ss.start_lambda(u0)])
+        z, err = _solve(ss, z0)
+        if whole:
+            if accept(ss, z, err):
+                return done(ss.u_of(z), err)
+            continue
+        if not (err <= RESIDUAL and _loaded(num, rows, z[ss.nc:])):
+            continue
+        u_s, lam = ss.u_of(z), z[ss.nc:]
+        if any(np.max(np.abs(_diff(u_s, v, amask) / units.col)) <= 1e-6 for v in found_cfg):
+            continue
+        found_cfg.append(u_s)
+        support_found = True
+        for _ in range(rest_starts if rest.any() else 1):
+            if stop():
+                break
+            u = u_s.copy()
+            if rest.any():
+                u = random_u(rest, rest_rows, u)
+                u, g = _assemble(num, delta, units, u, rest, rest_rows)
+                if gap is None or g < gap:
+                    gap = g
+                    r = np.abs(num.F(u, delta) / units.row)
+                    gap_joint = kcm.rows[int(np.argmax(r))][0]
+            ss2 = StressSystem(num, delta, units, rows, allc, u)
+            z, err = _solve(ss2, np.concatenate([u / units.col, lam]))
+            if accept(ss2, z, err):
+                return done(ss2.u_of(z), err)
+        if len(found_cfg) >= 4:
+            break
+    # Stage 3: the whole mechanism assembled, smallest σ of the support's rows first.
+    cands = []
+    for _ in range(whole_starts):
+        if stop():
+            break
+        u0 = random_u(allc, everything)
+        u, res = _assemble(num, delta, units, u0, allc, everything)
+        J = (num.J(u, delta) / units.row[:, None]) * units.col
+        s = np.linalg.svd(J[rows], compute_uv=False)
+        sig = float(s[-1] / max(s[0], 1e-300)) if len(s) >= len(rows) else 0.0
+        cands.append((res + sig, u))
+    cands.sort(key=lambda t: t[0])
+    for _, u in cands[:max(4, whole_starts // 3)]:
+        if stop():
+            break
+        ss = StressSystem(num, delta, units, rows, allc, u)
+        z, err = _solve(ss, np.concatenate([u / units.col, ss.start_lambda(u)]))
+        if accept(ss, z, err):
+            return done(ss.u_of(z), err)
+    err, u, sig = best
+    pose = {} if u is None else {n: float(v) for n, v in zip(names, wrap_pose(u, amask))}
+    return Realisation(False, err, sig, pose, gap, gap_joint, support_found)
+
+
+def _diff(a, b, mask):
+    d = np.asarray(a, float) - np.asarray(b, float)
+    d[mask] = np.mod(d[mask] + math.pi, 2 * math.pi) - math.pi
+    return d
