@@ -41,17 +41,18 @@ import numpy as np
 import sympy
 
 from kcm_cli.deadline import Deadline
-from kcm_cli.singular.conditions import Analysis, Condition
+from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
 from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 from kcm_cli.io.printing import ordered_sstr
 from kcm_cli.numeric.check_result import CheckResult, ConditionCheck, Nearest, search_note
 from kcm_cli.numeric.check_system import check_system, pose_hint
-from kcm_cli.numeric.distance import Fn, Space, canonical, first_order, nearest_on, split_factors
+from kcm_cli.numeric.distance import (Fn, Space, canonical, first_order, is_linear, nearest_on,
+                                      signed_sum_fns, split_factors)
 from kcm_cli.numeric.work import Work
 
 EXACT = 4  # factors per condition whose exact distance is computed (nearest first order)
-WITHIN = 3.0  # ... and every factor within this × the nearest first-order distance
+WITHIN = 1.5  # ... and every curved factor within this × the nearest first-order distance
 VERIFY = 3  # candidates per condition verified numerically, nearest first
 
 
@@ -62,12 +63,13 @@ def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
                        ) -> Tuple[List[Nearest], bool]:
     """The nearest design on each of the condition's most promising factors, nearest
     first; and whether every factor was looked at."""
-    fns = [Fn(canonical(g, by_name), space.params) for g in cond.factors]
+    fns = _equations(cond, space, by_name)
     fos = [first_order(f, space.x0, space) for f in fns]
     order = sorted(range(len(fns)), key=lambda k: fos[k])
     lead = fos[order[0]] if order else math.inf
     chosen = [k for n, k in enumerate(order)
-              if n < EXACT or (math.isfinite(lead) and fos[k] <= WITHIN * lead)]
+              if n < EXACT or (math.isfinite(lead) and fos[k] <= WITHIN * lead
+                               and not is_linear(fns[k]))][:2 * EXACT]
     cands: List[Nearest] = []
     done = True
     for n, k in enumerate(chosen):
@@ -85,16 +87,67 @@ def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
     return cands, done
 
 
+def signed_sum_of(cond: Condition, space: Space):
+    """The condition's compact form when it is one signed sum ρ_0 ± ρ_1 ± … = rhs in the
+    design alone (its zero set is the factors' zero set: the factors are its radicals
+    multiplied out); None otherwise."""
+    form = cond.compact_form
+    parts = getattr(form, "parts", ()) if form is not None else ()
+    if len(parts) != 1 or not isinstance(parts[0], SignedSum) or not parts[0].terms:
+        return None
+    known = set(s.name for s in space.params)
+    exprs = list(parts[0].terms) + [parts[0].rhs]
+    if any(s.name not in known for e in exprs for s in sympy.sympify(e).free_symbols):
+        return None
+    return parts[0]
+
+
+def _equations(cond: Condition, space: Space, by_name) -> List:
+    """The functions whose zeros make up the condition: the sign choices of its signed sum
+    (evaluated in their ± form, radicals kept), else its factors."""
+    ss = signed_sum_of(cond, space)
+    if ss is not None:
+        return signed_sum_fns([canonical(t, by_name) for t in ss.terms],
+                              canonical(ss.rhs, by_name), space.params)
+    return [Fn(canonical(g, by_name), space.params) for g in cond.factors]
+
+
+def _simultaneous(cond: Condition, space: Space, by_name):
+    """For each simultaneous equation, the functions one of which must vanish: from the
+    compact parts when they are all signed sums and equations in the design (radicals kept
+    in ± form), else from `all_of`, each split into its factors."""
+    form = cond.compact_form
+    parts = getattr(form, "parts", ()) if form is not None else ()
+    known = set(s.name for s in space.params)
+
+    def design_only(exprs):
+        return all(s.name in known for e in exprs for s in sympy.sympify(e).free_symbols)
+
+    if parts and all((isinstance(p, SignedSum) and p.terms
+                      and design_only(list(p.terms) + [p.rhs]))
+                     or (isinstance(p, Vanishes) and design_only([p.expr])) for p in parts):
+        out = []
+        for p in parts:
+            if isinstance(p, SignedSum):
+                out.append(signed_sum_fns([canonical(t, by_name) for t in p.terms],
+                                          canonical(p.rhs, by_name), space.params))
+            else:
+                out.append([Fn(canonical(a, by_name), space.params)
+                            for a in split_factors(p.expr)])
+        return out
+    return [[Fn(canonical(a, by_name), space.params) for a in split_factors(e)]
+            for e in cond.all_of]
+
+
 def _all_of_candidates(cond: Condition, space: Space, by_name, work: Work, top: int = 2,
                        max_combos: int = 16) -> Tuple[List[Nearest], bool]:
     """The nearest designs where all the condition's equations vanish at once."""
     # Each simultaneous equation may be a product; the set is the union over choices of one
     # factor per equation. Try the factors nearest to first order.
     choices = []
-    for e in cond.all_of:
+    for fs in _simultaneous(cond, space, by_name):
         if work.stop():
             return [], False
-        fs = [Fn(canonical(a, by_name), space.params) for a in split_factors(e)]
         fs.sort(key=lambda f: first_order(f, space.x0, space))
         choices.append(fs[:top])
     cands: List[Nearest] = []
@@ -142,7 +195,28 @@ class Verifier:
         delta = np.array([cand.design[n] for n in self.space.names])
         support = cond.support or tuple(sorted({j for loop in cond.loops for j in loop}))
         return realise(self.num, delta, support, self.space.L, work=self.work,
-                       hints=[h for h in hints if h])
+                       hints=[h for h in hints if h], angles=angle_relations(cond, cand.design))
+
+
+def angle_relations(cond: Condition, design: Dict[str, float]):
+    """The condition's angle relations at `design`: (link, other, offset, period) floats."""
+    from kcm_cli.singular.conditions import AngleRelation
+
+    subs = {sympy.Symbol(k, real=True): v for k, v in design.items()}
+    out = []
+    for rel in cond.pose_relations:
+        if not isinstance(rel, AngleRelation):
+            continue
+        try:
+            e = sympy.sympify(rel.offset)
+            e = e.xreplace({s: sympy.Symbol(s.name, real=True) for s in e.free_symbols})
+            off = complex(sympy.N(e.xreplace(subs)))
+            per = float(sympy.N(rel.period))
+        except (TypeError, ValueError):
+            continue
+        if abs(off.imag) < 1e-12 and math.isfinite(off.real):
+            out.append((rel.link, rel.other, off.real, per))
+    return out
 
 
 def region_holds(cond: Condition, design: Dict[str, float]) -> Optional[bool]:
@@ -212,10 +286,14 @@ def compact_parts(cond: Condition) -> Tuple[str, ...]:
 
 
 def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
-                 deadline: Optional[Deadline] = None, kcm=None) -> CheckResult:
+                 deadline: Optional[Deadline] = None, kcm=None, verify: bool = True
+                 ) -> CheckResult:
     """Check the design (file values overridden by `design`, a {name: value} mapping)
     against every condition of `analysis`: the verdict, the margin to the nearest verified
     singular design, and each condition's nearest design (module docstring).
+
+    `verify=False` skips the numerical verification (every candidate counts, `realised`
+    None): the distance machinery alone, for conditions that are not a mechanism's.
 
     >>> from pathlib import Path
     >>> import kcm_cli
@@ -242,13 +320,15 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             hints.append(dict(cond.witness.pose))
         if work.stop():
             rows.append((cond, "none", [], False, "not checked: the time budget ran out", hints))
-        elif cond.factors:
+        elif cond.factors or signed_sum_of(cond, space) is not None:
             cands, done = _factor_candidates(cond, space, by_name, work)
             note = search_note(done, cands[0] if cands else None,
                                "no real design on any factor was reached")
             rows.append((cond, "factors", cands, done, note, hints))
         elif cond.all_of:
-            cands, done = _all_of_candidates(cond, space, by_name, work)
+            # corank ≥ 2 lies inside its loops' conditions: one combination is enough
+            top = 2 if cond.corank == 1 or not verify else 1
+            cands, done = _all_of_candidates(cond, space, by_name, work, top=top)
             note = search_note(done, cands[0] if cands else None,
                                "no real design on the simultaneous set was reached")
             rows.append((cond, "all_of", cands, done, note, hints))
@@ -268,7 +348,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     queue = sorted(((c.distance, n, k) for n, (cond, _, cands, _, _, _) in enumerate(rows)
                     for k, c in enumerate(cands[:VERIFY])), key=lambda t: (t[0], t[1], t[2]))
     margin = math.inf
-    for dist, n, k in queue:
+    for dist, n, k in (queue if verify else ()):
         cond, _, cands, _, _, hints = rows[n]
         if n in realised:
             continue
@@ -310,7 +390,8 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             best = cands[0]  # not verified: farther than the margin (or corank ≥ 2)
         else:
             best = None
-        on = best is not None and best.realised is True and best.distance <= space.tol
+        on = (best is not None and best.realised is not False and (best.realised or not verify)
+              and best.distance <= space.tol)
         parts = [note] if note else []
         if un is not None:
             parts.append(un[1])
@@ -321,9 +402,9 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
         checks.append(ConditionCheck(cond.id, cond.corank, kind, on, best, "; ".join(parts),
                                      done, un[0] if un else None, compact_parts(cond)))
     complete = complete and all(c.complete for c in checks)
-    verified = [c for c in checks if c.nearest is not None and c.nearest.realised
-                and c.corank == 1]
-    verified.sort(key=lambda c: (c.nearest.distance, c.id))
+    verified = [c for c in checks if c.nearest is not None
+                and ((c.nearest.realised and c.corank == 1) or not verify)]
+    verified.sort(key=lambda c: (c.nearest.distance, c.corank, c.id))
     nearest = verified[0].nearest if verified else None
     margin = nearest.distance if nearest else None
     regular = not any(c.on for c in checks)

@@ -51,21 +51,28 @@ class SystemProblem:
         self.unit = np.concatenate([space.unit, self.zunit])
         allv = list(space.params) + list(self.unknowns)
         self._E = sympy.lambdify([allv], self.eqs, modules="numpy")
-        col = {v: k for k, v in enumerate(allv)}
-        where, entries = [], []
         self.ready = True
-        for i, e in enumerate(self.eqs):
-            for v in sorted(e.free_symbols & set(col), key=col.get):
-                where.append((i, col[v]))
-                entries.append(sympy.diff(e, v))
-            if work.stop():
-                self.ready = False
-                return
-        self._DE = sympy.lambdify([allv], entries, modules="numpy")
-        self._rows = np.array([w[0] for w in where], dtype=int)
-        self._cols = np.array([w[1] for w in where], dtype=int)
-        self._entries = len(entries)
         self.norms = np.ones(len(self.eqs))
+        # Exact derivatives by complex step (the equations are polynomials in sines and
+        # cosines); symbolic only when a piece is not analytic.
+        from kcm_cli.numeric.distance import _NON_ANALYTIC
+
+        self._analytic = not any(e.has(*_NON_ANALYTIC) for e in self.eqs)
+        self._DE = None
+        if not self._analytic:
+            col = {v: k for k, v in enumerate(allv)}
+            where, entries = [], []
+            for i, e in enumerate(self.eqs):
+                for v in sorted(e.free_symbols & set(col), key=col.get):
+                    where.append((i, col[v]))
+                    entries.append(sympy.diff(e, v))
+                if work.stop():
+                    self.ready = False
+                    return
+            self._DE = sympy.lambdify([allv], entries, modules="numpy")
+            self._rows = np.array([w[0] for w in where], dtype=int)
+            self._cols = np.array([w[1] for w in where], dtype=int)
+            self._entries = len(entries)
 
     # raw variables v = unit · w
     def _res_raw(self, v) -> np.ndarray:
@@ -73,7 +80,17 @@ class SystemProblem:
             return np.array(self._E(v), dtype=float).reshape(len(self.eqs))
 
     def _jac_raw(self, v) -> np.ndarray:
-        out = np.zeros((len(self.eqs), self.n + self.m))
+        k = self.n + self.m
+        out = np.zeros((len(self.eqs), k))
+        if self._analytic:
+            v = np.asarray(v, float)
+            h = 1e-30 * np.maximum(1.0, np.abs(v))
+            V = v[:, None] + 1j * np.diag(h)
+            with np.errstate(all="ignore"):
+                vals = self._E(V)
+            for i, e in enumerate(vals):
+                out[i] = np.broadcast_to(np.asarray(e, dtype=complex), (k,)).imag / h
+            return out
         if self._entries:
             with np.errstate(all="ignore"):
                 values = np.array(self._DE(v), dtype=float).reshape(self._entries)

@@ -83,6 +83,63 @@ class Fn:
             return np.array(self._g(x), dtype=float).reshape(n)
 
 
+class Terms:
+    """The arms ρ_0 … ρ_m of a signed sum ρ_0 ± ρ_1 ± … = rhs (and rhs), lambdified once:
+    values and exact (complex-step) gradients of all at once."""
+
+    def __init__(self, terms: Sequence[sympy.Expr], rhs: sympy.Expr,
+                 params: Sequence[sympy.Symbol]):
+        self.terms, self.rhs = tuple(terms), rhs
+        self.params = tuple(params)
+        self._f = sympy.lambdify([list(params)], list(terms) + [rhs], modules="numpy")
+        self.k = len(terms) + 1
+
+    def values(self, x) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            v = [complex(a) for a in self._f(np.asarray(x, float))]
+        return np.array([a.real if abs(a.imag) <= 1e-12 * max(1.0, abs(a.real)) else math.nan
+                         for a in v])
+
+    def grads(self, x) -> np.ndarray:
+        x = np.asarray(x, float)
+        n = len(x)
+        h = 1e-30 * np.maximum(1.0, np.abs(x))
+        X = x[:, None] + 1j * np.diag(h)
+        with np.errstate(all="ignore"):
+            rows = [np.broadcast_to(np.asarray(v, dtype=complex), (n,)).imag / h
+                    for v in self._f(X)]
+        return np.array(rows)
+
+
+class SumFn:
+    """One sign choice of a signed sum, s · (ρ_0, …, ρ_m) − rhs, with the `Fn` interface."""
+
+    def __init__(self, terms: Terms, signs: Sequence[int]):
+        self.t = terms
+        self.s = np.concatenate([np.asarray(signs, float), [-1.0]])
+        self.params = terms.params
+        self.expr = sum((int(a) * b for a, b in zip(signs, terms.terms)), sympy.Integer(0)) \
+            - terms.rhs
+
+    def __call__(self, x) -> float:
+        return float(self.s @ self.t.values(x))
+
+    def grad(self, x) -> np.ndarray:
+        return self.s @ self.t.grads(x)
+
+
+def signed_sum_fns(terms: Sequence[sympy.Expr], rhs, params) -> List[SumFn]:
+    """Every sign choice of ρ_0 ± ρ_1 ± … ± ρ_m = rhs (the first sign +, or both when
+    rhs ≠ 0)."""
+    import itertools
+
+    t = Terms(terms, rhs, params)
+    m = len(terms)
+    first = (1,) if rhs == 0 else (1, -1)
+    return [SumFn(t, (a,) + rest) for a in first
+            for rest in itertools.product((1, -1), repeat=m - 1)]
+
+
 def canonical(expr, by_name: Dict[str, sympy.Symbol]) -> sympy.Expr:
     """Rename free symbols to the mechanism's own symbols (same name, its assumptions)."""
     expr = sympy.sympify(expr)
@@ -203,26 +260,49 @@ def first_order(f: Fn, x0, space: Optional[Space] = None) -> float:
 
 
 def _closest_newton(sc: Scaled, start: np.ndarray, maxit: int = 40) -> Optional[np.ndarray]:
-    """ξ0 projected onto the linearisation of {g = 0} at the current point, repeated:
-    converges to the point of the set nearest ξ0 (its normal through ξ0); None when it does
-    not settle."""
+    """The point of {g = 0} nearest ξ0 by Newton's method on its optimality conditions
+    (ξ − ξ0 + Aᵀμ = 0, g = 0; the Hessians of g by central differences of the exact
+    gradients), from the first-order point of `start`; None when it does not settle."""
     xi0 = sc.space.xi0
     xi = np.array(start, float)
+    n = len(xi)
+    A = sc.jac(xi)
+    r = sc.r(xi)
+    if not (np.all(np.isfinite(r)) and np.all(np.isfinite(A))) or not np.any(A):
+        return None
+    # the first-order point: ξ0 projected onto the linearisation at the start
+    xi = xi0 - A.T @ np.linalg.lstsq(A @ A.T, A @ (xi0 - xi) + r, rcond=None)[0]
+    A = sc.jac(xi)
+    mu = np.linalg.lstsq(A.T, xi0 - xi, rcond=None)[0]
+    size = 1.0 + float(np.linalg.norm(xi0))
     for _ in range(maxit):
         r = sc.r(xi)
         A = sc.jac(xi)
-        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(A))) or not np.any(A):
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(A))):
             return None
-        rhs = A @ (xi0 - xi) + r
-        y = xi0 - A.T @ np.linalg.lstsq(A @ A.T, rhs, rcond=None)[0]
-        step = float(np.linalg.norm(y - xi))
-        if step > 10.0 * (1.0 + float(np.linalg.norm(xi0))):
-            return None  # ran off: the linearisation is no guide here
-        xi = y
-        if step <= 1e-13 * (1.0 + float(np.linalg.norm(xi))):
+        gl = (xi - xi0) + A.T @ mu
+        if (float(np.max(np.abs(r))) <= 1e-14 * size
+                and float(np.linalg.norm(gl)) <= 1e-12 * size):
             break
+        H = np.eye(n)
+        h = 1e-6 * np.maximum(1.0, np.abs(xi))
+        for k in range(n):
+            e = np.zeros(n)
+            e[k] = h[k]
+            H[:, k] += ((sc.jac(xi + e) - sc.jac(xi - e)).T @ mu) / (2 * h[k])
+        H = 0.5 * (H + H.T)
+        m = len(r)
+        K = np.block([[H, A.T], [A, np.zeros((m, m))]])
+        step = np.linalg.lstsq(K, -np.concatenate([gl, r]), rcond=None)[0]
+        if not np.all(np.isfinite(step)) or np.linalg.norm(step[:n]) > 10.0 * size:
+            return None
+        xi = xi + step[:n]
+        mu = mu + step[n:]
     r = sc.r(xi)
-    if not np.all(np.isfinite(r)) or float(np.max(np.abs(r))) > 1e-10:
+    A = sc.jac(xi)
+    gl = (xi - xi0) + A.T @ mu
+    if (not np.all(np.isfinite(r)) or float(np.max(np.abs(r))) > 1e-10 * size
+            or float(np.linalg.norm(gl)) > 1e-7 * size):
         return None
     return xi
 
@@ -267,7 +347,7 @@ def nearest_on(fns: Sequence[Fn], space: Space, work: Work) -> Optional[np.ndarr
         rng = np.random.default_rng(0)
         scale = 0.05 * max(1.0, float(np.linalg.norm(xi0)))
         starts += [np.maximum(xi0 + scale * rng.standard_normal(len(xi0)),
-                              space.lower / space.unit) for _ in range(3)]
+                              space.lower / space.unit) for _ in range(2)]
     best, best_d = None, math.inf
     for k, s in enumerate(starts):
         if k and work.stop():
@@ -276,7 +356,7 @@ def nearest_on(fns: Sequence[Fn], space: Space, work: Work) -> Optional[np.ndarr
         p = _closest_newton(sc, s)
         if p is not None and _in_bounds(space, p):
             cands.append(p)
-        else:
+        elif k == 0 or best is None:
             q = project(sc, s)
             q = _slsqp(sc, q if q is not None else s)
             if q is not None:
@@ -289,7 +369,7 @@ def nearest_on(fns: Sequence[Fn], space: Space, work: Work) -> Optional[np.ndarr
     return best
 
 
-def is_linear(f: Fn) -> bool:
+def is_linear(f) -> bool:
     """Whether g is a polynomial of degree ≤ 1 (its zero set a plane: one start is enough)."""
     try:
         gens = [s for s in f.params if s in f.expr.free_symbols]

@@ -267,12 +267,16 @@ def _loaded(num, rows, lam) -> bool:
 
 
 def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int = 0,
-            work: Optional[Work] = None, support_starts: int = 16, rest_starts: int = 6,
-            whole_starts: int = 24, hints: Sequence[Dict[str, float]] = ()) -> Realisation:
+            work: Optional[Work] = None, support_starts: int = 8, rest_starts: int = 4,
+            whole_starts: int = 12, hints: Sequence[Dict[str, float]] = (),
+            angles: Sequence[Tuple[str, Optional[str], float, float]] = ()) -> Realisation:
     """Search for a singular configuration with its self-stress on `support` at the design
     `delta` (module docstring). `hints` are partial poses ({pose name: value}, e.g. the
     unknowns of the condition's implicit system fitted at this design, or its witness)
-    tried first: the hinted columns held, the others assembled, then the whole system."""
+    tried first: the hinted columns held, the others assembled, then the whole system.
+    `angles` are the condition's angle relations θ_link = θ_other + offset + n·period
+    (`other` None: the base), (link, other, offset, period) at this design: the starts of
+    stage 1 obey them (random n)."""
     delta = np.asarray(delta, float)
     kcm = num.kcm
     mech: Mechanism = kcm.mechanism
@@ -309,10 +313,20 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
         pose = {n: float(v) for n, v in zip(names, wrap_pose(u, amask))}
         return Realisation(True, err, sig, pose, gap, gap_joint, True)
 
-    def random_u(cols, eq, u=None):
+    theta = {kcm.pose.link_of(s): k for k, s in enumerate(kcm.pose.symbols) if amask[k]}
+
+    def random_u(cols, eq, u=None, related=False):
         """Random angles and linearly solved translations on `cols` (the rest of `u`
-        kept)."""
+        kept); with `related`, the angles obey the angle relations (random n)."""
         r = np.where(amask, rng.uniform(-math.pi, math.pi, num.p), rng.normal(0.0, L, num.p))
+        if related:
+            for _ in range(2):
+                for link, other, offset, period in angles:
+                    if link not in theta:
+                        continue
+                    ref = 0.0 if other is None else r[theta[other]] if other in theta else None
+                    if ref is not None:
+                        r[theta[link]] = ref + offset + period * rng.integers(0, 2)
         u = r if u is None else np.where(cols, r, u)
         return _linear_translations(num, u, delta, cols, eq)
 
@@ -343,10 +357,28 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
             if accept(ss, z, err):
                 return done(ss.u_of(z), err)
     # Stages 1 and 2: the support alone, then the rest around each new configuration.
-    for _ in range(support_starts):
+    def stage1_starts():
+        """Random starts first; then assembled configurations of the support, smallest σ
+        of its rows first (its singular configurations are where that σ vanishes)."""
+        for t in range(support_starts):
+            yield random_u(scols, rows, related=bool(angles) and t % 4 != 3)
+        samples = []
+        for t in range(2 * support_starts):
+            if stop():
+                return
+            u0 = random_u(scols, rows, related=bool(angles) and t % 4 != 3)
+            u0, res = _assemble(num, delta, units, u0, scols, rows)
+            Js = ((num.J(u0, delta) / units.row[:, None]) * units.col)[np.ix_(rows, scols)]
+            sv = np.linalg.svd(Js, compute_uv=False)
+            sig = float(sv[-1] / max(sv[0], 1e-300)) if len(sv) >= len(rows) else 0.0
+            samples.append((res + sig, t, u0))
+        samples.sort(key=lambda s: (s[0], s[1]))
+        for _, _, u0 in samples[:support_starts // 2 + 1]:
+            yield u0
+
+    for u0 in stage1_starts():
         if stop():
             break
-        u0 = random_u(scols, rows)
         ss = StressSystem(num, delta, units, rows, scols, u0, eq_rows=rows)
         z0 = np.concatenate([u0[scols] / units.col[scols], ss.start_lambda(u0)])
         z, err = _solve(ss, z0)
