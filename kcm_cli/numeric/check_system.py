@@ -119,7 +119,7 @@ class SystemProblem:
         return "; ".join(map(str, self.eqs))
 
 
-def fit_system(cond, space: Space, by_name, work: Work, pose_names=(), starts: int = 12):
+def fit_system(cond, space: Space, by_name, work: Work, pose_names=(), starts: int = 24):
     """(problem, z at δ0 in raw units or None, relative residual, finished)."""
     problem = SystemProblem(cond, space, by_name, work, pose_names)
     if not problem.ready:
@@ -130,7 +130,7 @@ def fit_system(cond, space: Space, by_name, work: Work, pose_names=(), starts: i
     return problem, z, r, done
 
 
-def check_system(cond, space: Space, by_name, work: Work, starts: int = 12, pose_names=()):
+def check_system(cond, space: Space, by_name, work: Work, starts: int = 24, pose_names=()):
     """The `ConditionCheck` of an implicit condition (see the module docstring), and the
     fitted unknowns at δ0 as {name: value} (None when no fit was made)."""
     if work.stop():

@@ -127,9 +127,9 @@ class StressSystem:
         if len(ang):
             U = np.repeat(u.astype(complex)[:, None], len(ang), axis=1)
             U[ang, np.arange(len(ang))] += 1j * h
-            dJ = self.fast(U, self.delta).imag / h  # (k, c, p): ∂JF/∂θ for each angle
-            for k, c in enumerate(ang):
-                mid[:, pos[c]] = ((dJ[k][self.rows].T @ w) * cu)[self.cols] * cu[c]
+            dJ = self.fast(U, self.delta).imag / h  # (k, c, p): ∂JF/∂u_c, each column c
+            M = np.einsum("kij,i->kj", dJ[:, self.rows, :], w) * cu  # (k, p)
+            mid[:, [pos[c] for c in ang]] = M[:, self.cols].T * cu[ang]
         mid[:, self.nc:] = Jsc[np.ix_(self.rows, self.cols)].T
         bottom = np.concatenate([np.zeros(self.nc), 2 * lam])[None, :]
         return np.vstack([top, mid, bottom])
@@ -176,8 +176,10 @@ class FastJacobian:
         m = U.shape[1]
         vals = self._f(*U, *np.asarray(delta, float))
         out = np.zeros((m, self.c, self.p), dtype=U.dtype)
+        flat = np.empty((len(vals), m), dtype=U.dtype)
         for n, v in enumerate(vals):
-            out[:, self.rows[n], self.cols[n]] = v
+            flat[n] = v
+        out[:, self.rows, self.cols] = flat.T
         return out
 
 
@@ -193,7 +195,7 @@ def fast_jacobian(num: NumericKCM) -> FastJacobian:
     return hit[1]
 
 
-def _solve(ss: StressSystem, z0, max_nfev: int = 150) -> Tuple[np.ndarray, float]:
+def _solve(ss: StressSystem, z0, max_nfev: int = 100) -> Tuple[np.ndarray, float]:
     from scipy.optimize import least_squares
 
     with np.errstate(all="ignore"):
@@ -348,12 +350,26 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
             if n in index:
                 held[index[n]] = True
                 u[index[n]] = v
-        for _ in range(3):
+        # The rest assembled around the held columns from several starts (it may close
+        # on several branches), the smallest σ of the support's rows first.
+        tries = []
+        for t in range(12 if held.any() and (~held).any() else 1):
+            if stop():
+                break
+            v = u.copy()
             if held.any() and (~held).any():
-                u = random_u(~held, everything, u)
-                u, _ = _assemble(num, delta, units, u, ~held, everything)
-            ss = StressSystem(num, delta, units, rows, allc, u)
-            z, err = _solve(ss, np.concatenate([u / units.col, ss.start_lambda(u)]))
+                v = random_u(~held, everything, v)
+                v, res = _assemble(num, delta, units, v, ~held, everything)
+            else:
+                res = 0.0
+            J = (num.J(v, delta) / units.row[:, None]) * units.col
+            sv = np.linalg.svd(J[rows], compute_uv=False)
+            sig = float(sv[-1] / max(sv[0], 1e-300)) if len(sv) >= len(rows) else 0.0
+            tries.append((res + sig, t, v))
+        tries.sort(key=lambda s: (s[0], s[1]))
+        for _, _, v in tries[:3]:
+            ss = StressSystem(num, delta, units, rows, allc, v)
+            z, err = _solve(ss, np.concatenate([v / units.col, ss.start_lambda(v)]))
             if accept(ss, z, err):
                 return done(ss.u_of(z), err)
     # Stages 1 and 2: the support alone, then the rest around each new configuration.
