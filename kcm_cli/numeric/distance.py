@@ -219,20 +219,20 @@ class Space:
 
 
 class Scaled:
-    """The equations g_i in ξ, each divided by the size of its gradient at the start (its
-    value then reads as a distance in units of L)."""
+    """The equations g_i in ξ, each divided by |∇g| + |g| at δ0 (its value then reads
+    about as a distance in units of L)."""
 
     def __init__(self, fns: Sequence[Fn], space: Space):
         self.fns, self.space = list(fns), space
         x0 = space.x0
         norms = []
         for f in self.fns:
+            # |∇g| + |g| at δ0 (both of g's degree in the lengths: scale-free), 1 if both 0
             g = f.grad(x0) * space.unit
             n = float(np.linalg.norm(g)) if np.all(np.isfinite(g)) else 0.0
-            if not n > 0:
-                v = abs(f(x0))
-                n = v if math.isfinite(v) and v > 0 else 1.0
-            norms.append(n)
+            v = abs(f(x0))
+            n += v if math.isfinite(v) else 0.0
+            norms.append(n if n > 0 else 1.0)
         self.norms = np.array(norms)
 
     def r(self, xi) -> np.ndarray:
@@ -349,14 +349,14 @@ def nearest_on(fns: Sequence[Fn], space: Space, work: Work) -> Optional[np.ndarr
         starts += [np.maximum(xi0 + scale * rng.standard_normal(len(xi0)),
                               space.lower / space.unit) for _ in range(2)]
     best, best_d = None, math.inf
-    for k, s in enumerate(starts):
-        if k and work.stop():
-            break
+
+    def attempt(s, fallback: bool):
+        nonlocal best, best_d
         cands = []
         p = _closest_newton(sc, s)
         if p is not None and _in_bounds(space, p):
             cands.append(p)
-        elif k == 0 or best is None:
+        elif fallback:
             q = project(sc, s)
             q = _slsqp(sc, q if q is not None else s)
             if q is not None:
@@ -366,6 +366,21 @@ def nearest_on(fns: Sequence[Fn], space: Space, work: Work) -> Optional[np.ndarr
             d = space.distance(x)
             if d < best_d:
                 best, best_d = x, d
+
+    for k, s in enumerate(starts):
+        if k and work.stop():
+            break
+        attempt(s, k == 0 or best is None)
+    if best is None and np.any(space.angle):
+        # Nothing reached from δ0 (e.g. sin ψ = 0 from ψ = π/2, where its gradient
+        # vanishes): each angle parameter turned by ±π/4, ±π/2 in turn.
+        for i in np.flatnonzero(space.angle):
+            for shift in (math.pi / 4, -math.pi / 4, math.pi / 2, -math.pi / 2):
+                if work.stop():
+                    return best
+                s = xi0.copy()
+                s[i] += shift
+                attempt(s, False)
     return best
 
 

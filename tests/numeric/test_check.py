@@ -1,6 +1,9 @@
 """`kcm check` and `kcm_cli.numeric.check`: the verdict, the margin and the nearest singular design,
 by meaning (the nearest design lies on its factor, respects the assumptions, and is a real
-singular design: its C-space has a configuration where JF drops rank)."""
+singular design: its C-space has a configuration where JF drops rank).
+
+Hand-made conditions that are not the mechanism's own (no support) test the distance
+machinery alone: `verify=False` (no numerical verification of the candidates)."""
 from __future__ import annotations
 
 import itertools
@@ -106,7 +109,7 @@ def test_fourbar_file_values_regular_json_shape(capsys):
 def test_nearest_design_is_really_singular(fourbar):
     """The nearest design found by the check has a singular configuration (numerically)."""
     an = loop_analysis(fourbar, ["l1", "l2", "l3", "l4"])
-    r = check_design(fourbar, an)
+    r = check_design(fourbar, an, verify=False)
     num = NumericKCM(compile_kcm(fourbar))
     cs = trace_cspace(num, r.nearest.design)
     assert cs.singular_points
@@ -128,7 +131,7 @@ def test_margin_is_distance_to_nearest_factor(vals):
     mech = load_mechanism(FOURBAR)
     an = loop_analysis(mech, ["l1", "l2", "l3", "l4"])
     design = dict(zip(["l1", "l2", "l3", "l4"], vals))
-    r = check_design(mech, an, design)
+    r = check_design(mech, an, design, verify=False)
     x = np.array(vals)
     best = min(abs(float(g.subs(dict(zip(mech.design_symbols, x))))) / 2
                for g in an.conditions[0].factors)
@@ -151,7 +154,7 @@ def test_positive_assumption_is_respected(fourbar):
     cond = Condition(id="c", corank=1, factors=(l1 - l2 - 3,), compact_form=Compact(()),
                      codimension=1)
     an = Analysis(fourbar.name, (), (cond,))
-    r = check_design(fourbar, an, {"l1": 0.5, "l2": 0.5})
+    r = check_design(fourbar, an, {"l1": 0.5, "l2": 0.5}, verify=False)
     near = r.nearest.design
     assert min(near.values()) >= 0
     assert near["l1"] == pytest.approx(3.0, abs=1e-7)
@@ -167,7 +170,7 @@ def test_all_of_distance(fourbar):
     cond = Condition(id="both", corank=2, all_of=(l1 - l2, (l3 - l4) * (l3 + l4 + 10)),
                      compact_form=Compact(()), codimension=2)
     r = check_design(fourbar, Analysis("4R", (), (cond,)),
-                     {"l1": 1, "l2": 2, "l3": 3, "l4": 5})
+                     {"l1": 1, "l2": 2, "l3": 3, "l4": 5}, verify=False)
     assert r.margin == pytest.approx(np.sqrt(2.5), rel=1e-7)
     assert r.conditions[0].kind == "all_of"
 
@@ -182,9 +185,10 @@ def test_system_distance_and_membership(fourbar):
     cond = Condition(id="sys", corank=1, system=sysm, compact_form=Compact(()),
                      codimension=1, witness=w)
     an = Analysis("4R", (), (cond,))
-    r = check_design(fourbar, an, {"l1": 2.0, "l2": 3.0})
+    r = check_design(fourbar, an, {"l1": 2.0, "l2": 3.0}, verify=False)
     assert r.margin == pytest.approx(1.0, abs=1e-6)
-    r = check_design(fourbar, an, {"l1": 2.0 + np.cos(0.7), "l2": 3.0 + np.sin(0.7)})
+    r = check_design(fourbar, an, {"l1": 2.0 + np.cos(0.7), "l2": 3.0 + np.sin(0.7)},
+                     verify=False)
     assert not r.regular and r.margin == 0.0
     obj = result_json(r)
     assert obj["nearest"]["id"] == "sys"
