@@ -189,6 +189,10 @@ class Verifier:
 
         return tuple(n for link in self.mech.mobile_links for n in pose_names(link))
 
+    def probe(self, cond: Condition, design: Dict[str, float]):
+        """`realise` at a design given as {name: value}."""
+        return self.realise(cond, Nearest(cond.id, "", 0.0, design))
+
     def realise(self, cond: Condition, cand: Nearest, hints=()):
         from kcm_cli.numeric.realise import realise
 
@@ -334,7 +338,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             rows.append((cond, "all_of", cands, done, note, hints))
         elif cond.system is not None:
             cc, hint = check_system(cond, space, by_name, work,
-                                    pose_names=verifier.pose_names())
+                                    pose_names=verifier.pose_names(), probe=verifier.probe)
             hints.insert(0, pose_hint(hint, verifier.pose_names()))
             cands = [cc.nearest] if cc.nearest is not None else []
             rows.append((cond, "system", cands, cc.complete, cc.note, hints))
@@ -360,6 +364,11 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             complete = False
             break
         cand = cands[k]
+        if cand.realised:
+            realised[n] = cand
+            if cond.corank == 1:
+                margin = min(margin, dist)
+            continue
         inside = region_holds(cond, cand.design)
         if inside is False:
             if n not in unrealised:

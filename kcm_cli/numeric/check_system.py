@@ -130,12 +130,39 @@ def fit_system(cond, space: Space, by_name, work: Work, pose_names=(), starts: i
     return problem, z, r, done
 
 
-def check_system(cond, space: Space, by_name, work: Work, starts: int = 24, pose_names=()):
+def is_raw(cond) -> bool:
+    """Whether the system is the raw self-stress system F = 0, λᵀJF = 0 on the support (its
+    unknowns the whole pose and λ): then `numeric.realise` is the same question, asked
+    better (structured starts), and its best point is the start of the distance search."""
+    return any(type(r).__name__ in ("JointsHold", "StressBalances")
+               for r in cond.pose_relations)
+
+
+def check_system(cond, space: Space, by_name, work: Work, starts: int = 24, pose_names=(),
+                 probe=None):
     """The `ConditionCheck` of an implicit condition (see the module docstring), and the
-    fitted unknowns at δ0 as {name: value} (None when no fit was made)."""
+    fitted unknowns at δ0 as {name: value} (None when no fit was made).
+
+    `probe(cond, design)` is `numeric.realise` at a design (a `Realisation`): for the raw
+    self-stress system it decides membership at δ0 instead of the fit, and its best point
+    starts the distance search."""
     if work.stop():
         return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False), None
-    problem, z, r, done = fit_system(cond, space, by_name, work, pose_names, starts)
+    if probe is not None and is_raw(cond):
+        problem = SystemProblem(cond, space, by_name, work, pose_names)
+        rz = probe(cond, space.as_dict(space.x0))
+        if rz.found:
+            return ConditionCheck(cond.id, cond.corank, "system", True,
+                                  Nearest(cond.id, problem.text(), 0.0,
+                                          space.as_dict(space.x0.copy()), realised=True,
+                                          residual=rz.residual, sigma_min=rz.sigma,
+                                          pose=dict(rz.pose))), dict(rz.pose)
+        known = {**rz.pose, **rz.stress}
+        z = (np.array([known.get(u.name, 0.0) for u in problem.unknowns])
+             if rz.pose else None)
+        r, done = math.inf, True
+    else:
+        problem, z, r, done = fit_system(cond, space, by_name, work, pose_names, starts)
     if not problem.ready:
         return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False), None
     hint = None if z is None else {u.name: float(v) for u, v in zip(problem.unknowns, z)}
@@ -233,7 +260,7 @@ def _nearest_design(problem: SystemProblem, space: Space, starts: Sequence[np.nd
                            method="SLSQP", bounds=bounds,
                            constraints=[{"type": "eq", "fun": problem.res,
                                          "jac": problem.jac}],
-                           options={"maxiter": 300, "ftol": 1e-16})
+                           options={"maxiter": 150, "ftol": 1e-16})
         w = sol.x
         problem.normalise_at(w)
         rr = problem.res(w)

@@ -54,6 +54,8 @@ class Realisation:
     rest_gap: Optional[float] = None  # stage 2: how far the rest is from closing (× L)
     gap_joint: Optional[str] = None  # the joint of the rest that misses most
     support_found: bool = False  # stage 1 found the support's singular configuration
+    # λ at the best point, for the raw rows (unit norm), named lambda_<joint>_<row>
+    stress: Dict[str, float] = field(default_factory=dict)
 
 
 class Units:
@@ -297,13 +299,20 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
     rng = np.random.default_rng(seed)
     amask = angle_mask(num)
     best = (math.inf, None, math.nan)  # (residual, u, sigma)
+    best_lam = {}
     gap, gap_joint, support_found = None, None, False
 
+    def raw_stress(lam):
+        raw = np.asarray(lam, float) / units.row[rows]
+        raw = raw / max(float(np.linalg.norm(raw)), 1e-300)
+        return {f"lambda_{kcm.rows[i][0]}_{kcm.rows[i][1]}": float(v) for i, v in zip(rows, raw)}
+
     def accept(ss, z, err):
-        nonlocal best
+        nonlocal best, best_lam
         u = ss.u_of(z)
         if err < best[0]:
             best = (err, u, math.nan)
+            best_lam = raw_stress(z[ss.nc:])
         if err > RESIDUAL:
             return False
         sig = _scaled_sigma(num, delta, units, u)
@@ -313,7 +322,7 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
     def done(u, err):
         sig = _scaled_sigma(num, delta, units, u)
         pose = {n: float(v) for n, v in zip(names, wrap_pose(u, amask))}
-        return Realisation(True, err, sig, pose, gap, gap_joint, True)
+        return Realisation(True, err, sig, pose, gap, gap_joint, True, best_lam)
 
     theta = {kcm.pose.link_of(s): k for k, s in enumerate(kcm.pose.symbols) if amask[k]}
 
@@ -447,7 +456,7 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
             return done(ss.u_of(z), err)
     err, u, sig = best
     pose = {} if u is None else {n: float(v) for n, v in zip(names, wrap_pose(u, amask))}
-    return Realisation(False, err, sig, pose, gap, gap_joint, support_found)
+    return Realisation(False, err, sig, pose, gap, gap_joint, support_found, best_lam)
 
 
 def _diff(a, b, mask):
