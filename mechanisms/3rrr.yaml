@@ -2,10 +2,13 @@
 # Gibson): base anchors (0, 0), (b1, 0), (b2 cos β, b2 sin β); leg i = 1, 2, 3 is link i
 # (length li, R joint Ji on the ground) and link i+3 (length l(i+3)); platform link7 with
 # anchors (0, 0), (a1, 0), (a2 cos α, a2 sin α). Joint numbers follow the 3-RPR file.
+# Values: l1 = 2.3 (it was 2.0, which put the design ON two loop conditions at once,
+# l1 - l2 + l4 + l5 - b1 + a1 = 0 and l1 - l3 + l4 + l6 - b2 + a2 = 0, both realised: a
+# singular design); now a REGULAR design, `kcm check` margin 0.046 to the legs-2-3 loop.
 name: 3-RRR
 description: 3-RRR planar parallel manipulator (three R-R-R legs).
 parameters:
-  l1: {positive: true, value: 2.0}   # base-side links
+  l1: {positive: true, value: 2.3}   # base-side links
   l2: {positive: true, value: 2.0}
   l3: {positive: true, value: 2.0}
   l4: {positive: true, value: 1.5}   # platform-side links

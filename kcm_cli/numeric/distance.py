@@ -364,6 +364,8 @@ def nearest_on(fns: Sequence[Fn], space: Space, work: Work) -> Optional[np.ndarr
         for c in cands:
             x = space.wrapped(space.x_of(c))
             d = space.distance(x)
+            if d > 100.0 * space.size:
+                continue  # ran off to a far sheet: not a nearest design
             if d < best_d:
                 best, best_d = x, d
 
