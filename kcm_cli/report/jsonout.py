@@ -285,11 +285,10 @@ def check(r, min_margin: Optional[float] = None) -> Dict:
     obj["scale"] = number(r.scale)
     obj["relative_margin"] = (number(r.relative_margin) if r.relative_margin is not None
                               else None)
-    if min_margin is not None:
-        obj["min_margin"] = min_margin
-        obj["passed"] = r.passes(min_margin)
-        if not obj["passed"]:
-            obj["reason"] = r.failure(min_margin)
+    obj["min_margin"] = min_margin
+    obj["passed"] = r.passes(min_margin)
+    if not obj["passed"]:
+        obj["reason"] = r.failure(min_margin)
     obj["mechanism"] = r.mechanism
     obj["complete"] = r.complete
     obj["conditions"] = [{"id": c.id, "corank": c.corank, "kind": c.kind, "on": c.on,

@@ -35,8 +35,8 @@ def check(r, min_margin: Optional[float] = None) -> str:
     on = [c for c in r.conditions if c.on]
     if on:
         for c in on:
-            lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0), "
-                         "verified: a configuration with a self-stress on its support")
+            lines.append(f"SINGULAR: the design is on {c.id} ({_short(c.nearest.factor)} = 0, "
+                         "verified)")
     elif r.nearest is None:
         verdict = ("regular" if r.complete else "regular as far as checked")
         if not r.passes(min_margin):
