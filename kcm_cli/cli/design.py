@@ -59,11 +59,14 @@ def check(file, overrides, min_margin, fmt, deadline):
     from kcm_cli import report
     from kcm_cli.numeric.check import check_design
 
+    from kcm_cli.kinematics.kcm import compile_kcm
+
     mech = load_or_exit(file)
     design = design_or_exit(mech, overrides)
-    analysis, finished = analysis_of(mech, deadline, witness=False, share=0.75)
+    kcm = compile_kcm(mech)
+    analysis, finished = analysis_of(mech, deadline, witness=False, share=0.75, kcm=kcm)
     try:
-        result = check_design(mech, analysis, design, deadline=deadline)
+        result = check_design(mech, analysis, design, deadline=deadline, kcm=kcm)
     except (ValueError, KeyError) as err:
         fail(str(err))
     report.emit("check", fmt, result, min_margin)

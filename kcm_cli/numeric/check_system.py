@@ -198,9 +198,11 @@ def _unknown_starts(cond, problem: SystemProblem, space: Space, starts: int
     if w is not None and w.found:
         out.append(np.array([float(w.pose.get(u.name, w.design.get(u.name, 0.0)))
                              for u in problem.unknowns]) / problem.zunit)
-    for _ in range(starts):
+    for k in range(starts):
+        # angles spread evenly round the circle (then shuffled a little), the rest normal
         z = rng.standard_normal(problem.m)
-        z[problem.is_angle] = rng.uniform(-math.pi, math.pi, int(problem.is_angle.sum()))
+        na = int(problem.is_angle.sum())
+        z[problem.is_angle] = (-math.pi + 2 * math.pi * (k + rng.uniform(0, 1, na)) / starts)
         out.append(z)
     return out
 

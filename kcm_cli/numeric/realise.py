@@ -383,10 +383,11 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
                 return done(ss.u_of(z), err)
     # Stages 1 and 2: the support alone, then the rest around each new configuration.
     def stage1_starts():
-        """Random starts first; then assembled configurations of the support, smallest σ
-        of its rows first (its singular configurations are where that σ vanishes)."""
-        for t in range(support_starts):
-            yield random_u(scols, rows, related=bool(angles) and t % 4 != 3)
+        """Two random starts; then assembled configurations of the support, smallest σ of
+        its rows first (its singular configurations are where that σ vanishes); then the
+        other random starts."""
+        for t in range(min(2, support_starts)):
+            yield random_u(scols, rows, related=bool(angles))
         samples = []
         for t in range(2 * support_starts):
             if stop():
@@ -397,9 +398,15 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
             sv = np.linalg.svd(Js, compute_uv=False)
             sig = float(sv[-1] / max(sv[0], 1e-300)) if len(sv) >= len(rows) else 0.0
             samples.append((res + sig, t, u0))
+            if t == 7:
+                # the best of the first eight first, the rest after
+                samples.sort(key=lambda s: (s[0], s[1]))
+                yield samples.pop(0)[2]
         samples.sort(key=lambda s: (s[0], s[1]))
-        for _, _, u0 in samples[:support_starts // 2 + 1]:
+        for _, _, u0 in samples[:support_starts // 2]:
             yield u0
+        for t in range(2, support_starts):
+            yield random_u(scols, rows, related=bool(angles) and t % 4 != 3)
 
     for u0 in stage1_starts():
         if stop():

@@ -147,6 +147,25 @@ def test_catalogue_verdicts_do_not_depend_on_units(load_catalogue, stem):
                                                         rel=1e-6, abs=1e-9)
 
 
+SLOW = ["3rpr", "3rrr", "watt1", "stephenson", "3prr"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stem", SLOW)
+def test_multiloop_catalogue_regular_and_unit_free(load_catalogue, stem):
+    """Every catalogue design is regular (issue 9: 3rrr.yaml was on two loop conditions),
+    and ×1000 in every length keeps the verdicts and multiplies the margins by 1000."""
+    mech = load_catalogue(stem)
+    an = analysis_of(mech)
+    a = check_design(mech, an)
+    b = check_design(mech, an, scaled(mech, file_design(mech), 1000.0))
+    assert a.regular and b.regular
+    assert (a.nearest and a.nearest.id) == (b.nearest and b.nearest.id)
+    assert a.margin is not None and a.nearest.realised
+    assert b.margin == pytest.approx(1000 * a.margin, rel=1e-6)
+    assert [c.on for c in a.conditions] == [c.on for c in b.conditions]
+
+
 YOKE = """name: yoke
 parameters:
   r: {positive: true, value: 1.0}
