@@ -325,19 +325,56 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
         return Realisation(True, err, sig, pose, gap, gap_joint, True, best_lam)
 
     theta = {kcm.pose.link_of(s): k for k, s in enumerate(kcm.pose.symbols) if amask[k]}
+    # Angle constraints θ_a = θ_b + c + n·period (b None: the base): the condition's angle
+    # relations and the support's P joints (parallel slides: the dir row).
+    subs = dict(zip(mech.design_symbols, [float(v) for v in delta]))
+    ties = [(a, None if (b is None or b == mech.base) else b, c, per)
+            for a, b, c, per in angles]
+    for jn in sup:
+        j = mech.joint(jn)
+        if j.type is JointType.P:
+            ang = [math.atan2(*reversed([complex(sympy.sympify(e).xreplace(subs).evalf()).real
+                                         for e in d])) for d in j.directions]
+            plus = None if j.plus == mech.base else j.plus
+            minus = None if j.minus == mech.base else j.minus
+            if plus is None:
+                plus, minus, ang = minus, None, ang[::-1]
+            ties.append((plus, minus, ang[1] - ang[0], math.pi))
+    ties = [t for t in ties if t[0] in theta and (t[1] is None or t[1] in theta)]
+
+    def related_angles(r, ns=None):
+        """Angles obeying the ties, propagated from the base (n random, or `ns`; random
+        seeds for links no tie reaches)."""
+        known = {}
+        pending = list(ties)
+        order = {t: k for k, t in enumerate(ties)}
+        while pending:
+            progress = False
+            for t in list(pending):
+                a, b, c, per = t
+                n = per * (rng.integers(0, 2) if ns is None else ns[order[t]])
+                if b is None or b in known:
+                    if a not in known:
+                        known[a] = (0.0 if b is None else known[b]) + c + n
+                    pending.remove(t)
+                    progress = True
+                elif a in known:
+                    known[b] = known[a] - c - n
+                    pending.remove(t)
+                    progress = True
+            if not progress:
+                a = pending[0][0]
+                known[a] = float(r[theta[a]])
+        for link, v in known.items():
+            r[theta[link]] = v
+        return r
 
     def random_u(cols, eq, u=None, related=False):
         """Random angles and linearly solved translations on `cols` (the rest of `u`
-        kept); with `related`, the angles obey the angle relations (random n)."""
+        kept); with `related`, the angles obey the ties (random n)."""
         r = np.where(amask, rng.uniform(-math.pi, math.pi, num.p), rng.normal(0.0, L, num.p))
-        if related:
-            for _ in range(2):
-                for link, other, offset, period in angles:
-                    if link not in theta:
-                        continue
-                    ref = 0.0 if other is None else r[theta[other]] if other in theta else None
-                    if ref is not None:
-                        r[theta[link]] = ref + offset + period * rng.integers(0, 2)
+        if related and ties:
+            r = related_angles(r)
         u = r if u is None else np.where(cols, r, u)
         return _linear_translations(num, u, delta, cols, eq)
 
@@ -382,17 +419,37 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
             if accept(ss, z, err):
                 return done(ss.u_of(z), err)
     # Stages 1 and 2: the support alone, then the rest around each new configuration.
+    def branch_starts():
+        """Every choice of the ties' n (up to 128): angles set, translations solved
+        linearly; those whose support closes best first (a loop's singular configuration
+        closes on few of the branches)."""
+        import itertools
+
+        if not ties or len(ties) > 7:
+            return []
+        scored = []
+        base = np.where(amask, rng.uniform(-math.pi, math.pi, num.p), rng.normal(0.0, L, num.p))
+        for ns in itertools.product((0, 1), repeat=len(ties)):
+            r = related_angles(base.copy(), ns)
+            u = _linear_translations(num, r, delta, scols, rows)
+            res = float(np.max(np.abs(num.F(u, delta)[rows] / units.row[rows])))
+            scored.append((res, len(scored), u))
+        scored.sort(key=lambda s: (s[0], s[1]))
+        return [u for _, _, u in scored[:4]]
+
     def stage1_starts():
-        """Two random starts; then assembled configurations of the support, smallest σ of
+        """The best branches of the ties; two random starts; then assembled configurations of the support, smallest σ of
         its rows first (its singular configurations are where that σ vanishes); then the
         other random starts."""
+        for u0 in branch_starts():
+            yield u0
         for t in range(min(2, support_starts)):
-            yield random_u(scols, rows, related=bool(angles))
+            yield random_u(scols, rows, related=bool(ties))
         samples = []
         for t in range(2 * support_starts):
             if stop():
                 return
-            u0 = random_u(scols, rows, related=bool(angles) and t % 4 != 3)
+            u0 = random_u(scols, rows, related=bool(ties) and t % 4 != 3)
             u0, res = _assemble(num, delta, units, u0, scols, rows)
             Js = ((num.J(u0, delta) / units.row[:, None]) * units.col)[np.ix_(rows, scols)]
             sv = np.linalg.svd(Js, compute_uv=False)
@@ -406,7 +463,7 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
         for _, _, u0 in samples[:support_starts // 2]:
             yield u0
         for t in range(2, support_starts):
-            yield random_u(scols, rows, related=bool(angles) and t % 4 != 3)
+            yield random_u(scols, rows, related=bool(ties) and t % 4 != 3)
 
     for u0 in stage1_starts():
         if stop():
