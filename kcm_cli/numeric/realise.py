@@ -382,6 +382,8 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
         return work is not None and work.stop()
 
     whole = bool(scols.all()) and len(rows) == num.c
+    if whole:
+        support_starts = max(support_starts, 24)  # no rest to close: more starts instead
     rest = ~scols
     rest_rows = [i for i in everything if i not in set(rows)]
     found_cfg: List[np.ndarray] = []
