@@ -230,7 +230,7 @@ def _fit_at_design(problem: SystemProblem, space: Space, z_starts: Sequence[np.n
                 sol = least_squares(lambda z: problem.res(w_of(z)),
                                     z0, jac=lambda z: problem.jac(w_of(z))[:, n:],
                                     method=method, xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                                    max_nfev=100)
+                                    max_nfev=40)
         except ValueError:
             continue
         problem.normalise_at(w_of(sol.x))
