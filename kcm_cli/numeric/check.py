@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 import sympy
@@ -260,10 +260,15 @@ def _verified(cand: Nearest, rz) -> Nearest:
                    pose=dict(rz.pose) if rz.found else {})
 
 
+def _shorter(text: str, limit: int = 100) -> str:
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 def _unrealised_note(cand: Nearest, rz, space: Space) -> str:
     where = (f"at distance {cand.distance:.6g}" if cand.distance > space.tol
              else "at this design")
-    base = f"{cand.factor} = 0 holds {where}, but no configuration there has a self-stress on its support"
+    base = (f"{_shorter(cand.factor)} = 0 holds {where}, but no configuration there has a "
+            "self-stress on its support")
     if rz is None:
         return base + " (outside the condition's region)"
     if rz.rest_gap is not None and rz.rest_gap > 1e-6:

@@ -180,7 +180,7 @@ joints:
 
 def test_angles_are_compared_modulo_2pi_and_weighed_by_the_length_scale():
     """{r = h cos ψ and sin ψ = 0} from ψ = π/2: the nearest is ψ = 0 (mod 2π), r = h, at
-    sqrt((r − h)²/2 + L² (π/2)²) with L the RMS of (r, h) — not some ψ = −4π far away."""
+    sqrt((r − h)²/2 + L² (π/2)²) with L the RMS of (r, h) — not some ψ = −4π away."""
     mech = load_mechanism_text(YOKE, "yoke.yaml")
     r_, h, psi = mech.design_symbols
     cond = Condition(id="yoke", corank=1, codimension=2,
