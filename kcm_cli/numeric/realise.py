@@ -441,9 +441,8 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
 
     def stage1_starts():
         """The best branches of the ties; two random starts; then assembled configurations
-        of the support, smallest σ of
-        its rows first (its singular configurations are where that σ vanishes); then the
-        other random starts."""
+        of the support, smallest σ of its rows first (its singular configurations are where
+        that σ vanishes); then the other random starts."""
         for u0 in branch_starts():
             yield u0
         for t in range(min(2, support_starts)):
