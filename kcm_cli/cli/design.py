@@ -45,9 +45,11 @@ def analysis_of(mech, deadline, witness: bool, share: float = 1.0, kcm=None):
 @click.command("check", short_help="Check a design: regular? margin to the nearest singular design.")
 @mechanism_argument
 @set_option()
-@click.option("--min-margin", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
-              metavar="M", help="Fail (status 1) when the nearest singular design is closer "
-                                "than M, in the parameters' own units.")
+@click.option("--min-margin", type=click.FloatRange(min=0.0), default=None,
+              metavar="M", help="Fail (status 1) when the nearest verified singular design "
+                                "is closer than M (the metric of docs/commands.md: lengths "
+                                "in their units, angles weighed by L), or when no margin "
+                                "could be computed.")
 @click.option("--designs", "designs", type=click.Path(dir_okay=False), metavar="CSV",
               help="Check every design of this CSV file (a header of parameter names, one "
                    "design per row; columns left out keep the file's values): one output "
@@ -68,18 +70,22 @@ def check(file, overrides, min_margin, designs, with_cell, workers, scheduler, f
     from kcm_cli import report
     from kcm_cli.numeric.check import check_design
 
+    from kcm_cli.kinematics.kcm import compile_kcm
+
     mech = load_or_exit(file)
     design = design_or_exit(mech, overrides)
     if designs:  # many designs: check_many leaves with the batch's exit status
         from kcm_cli.cli.atlas import check_many
 
-        check_many(mech, design, designs, bool(with_cell), min_margin, workers, scheduler,
-                   fmt, deadline)
-    analysis, finished = analysis_of(mech, deadline, witness=False, share=0.75)
+        check_many(mech, design, designs, bool(with_cell),
+                   0.0 if min_margin is None else min_margin, workers, scheduler, fmt,
+                   deadline)
+    kcm = compile_kcm(mech)
+    analysis, finished = analysis_of(mech, deadline, witness=False, share=0.75, kcm=kcm)
     try:
         # The margin step has a label of its own: the analysis's last one would stay up.
         with status("margin: the nearest singular design of each condition") as progress:
-            result = check_design(mech, analysis, design,
+            result = check_design(mech, analysis, design, kcm=kcm,
                                   deadline=deadline.with_progress(progress))
     except (ValueError, KeyError) as err:
         fail(str(err))

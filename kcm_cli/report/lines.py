@@ -32,7 +32,20 @@ def _fmt_design(d: Dict[str, float]) -> str:
     return ", ".join(f"{k}={v:.6g}" for k, v in d.items()) or "(no parameters)"
 
 
-def check(r, min_margin: float = 0.0) -> str:
+def _parts(c) -> str:
+    """Every part of a condition's compact form ("A and B, qualifier"), whole (an implicit
+    system summarised by `_what`)."""
+    parts = list(c.parts) or ([c.nearest.factor + " = 0"] if c.nearest else [])
+    if not parts:
+        return ""
+    if c.kind == "system" and c.nearest is not None and not c.parts:
+        return _what(c, c.nearest.factor)
+    heads = [p for p in parts if not p.startswith("and ")]
+    quals = [p for p in parts if p.startswith("and ")]
+    return " and ".join(heads) + "".join(", " + q for q in quals)
+
+
+def check(r, min_margin: Optional[float] = None) -> str:
     """The `kcm check` text: verdict, margin, nearest singular design, every condition."""
     lines = [f"{r.mechanism}: design {_fmt_design(r.design)}"]
     on = [c for c in r.conditions if c.on]
@@ -40,14 +53,17 @@ def check(r, min_margin: float = 0.0) -> str:
         for c in on:
             what = _what(c, c.nearest.factor)
             lines.append(f"SINGULAR: the design is on {c.id} ("
-                         + (what if c.kind == "system" else f"{what} = 0") + ")")
+                         + (what if c.kind == "system" else f"{what} = 0") + ", verified)")
     elif r.nearest is None:
-        lines.append(("regular" if r.complete else "regular as far as checked")
-                     + ": no condition has a real singular design within reach")
+        verdict = ("regular" if r.complete else "regular as far as checked")
+        if not r.passes(min_margin):
+            verdict = f"FAILED --min-margin {min_margin:g}"
+        lines.append(verdict + ": no verified singular design within reach")
     else:
         verdict = ("regular" if r.complete else "regular as far as checked") \
             if r.passes(min_margin) else f"TOO CLOSE (margin below --min-margin {min_margin:g})"
-        lines.append(f"{verdict}: margin {r.margin:.6g} to {r.nearest.id}")
+        lines.append(f"{verdict}: margin {r.margin:.6g} to {r.nearest.id} "
+                     f"({r.relative_margin:.4g} L, L = {r.scale:.6g})")
     if r.nearest is not None and not on:
         n = r.nearest
         fo = f" (first order {n.first_order:.6g})" if n.first_order is not None else ""
@@ -56,13 +72,23 @@ def check(r, min_margin: float = 0.0) -> str:
         what = _what(kind, n.factor)
         on_what = what if kind is not None and kind.kind == "system" else f"{what} = 0"
         lines.append(f"  on {on_what}, distance {n.distance:.6g}{fo}")
+    reason = r.failure(min_margin)
+    if reason and not on:
+        lines.append(f"failed: {reason}")
     lines.append("conditions:")
     for c in r.conditions:
+        head = f"  {c.id} (corank {c.corank}): "
         if c.nearest is None:
-            lines.append(f"  {c.id} (corank {c.corank}): {c.note}")
-            continue
-        state = "ON" if c.on else f"distance {c.nearest.distance:.6g}"
-        lines.append(f"  {c.id} (corank {c.corank}): {state}  [{_what(c, c.nearest.factor)}]")
+            state = "no verified singular design"
+        elif c.on:
+            state = "ON"
+        else:
+            state = f"distance {c.nearest.distance:.6g}"
+            if c.nearest.realised is None:
+                state += " (not verified)"
+        lines.append(f"{head}{state}  [{_parts(c)}]")
+        if c.note:
+            lines.append(f"    note: {c.note}")
     if getattr(r, "cell", None) is not None:
         from kcm_cli.report.atlas import cell_lines
 
