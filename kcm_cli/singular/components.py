@@ -14,9 +14,10 @@ import sympy
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
 from kcm_cli.singular.chains import chain_system, raw_system
-from kcm_cli.singular.conditions import (Compact, Condition, EveryDesign, Implicit,
+from kcm_cli.singular.conditions import (Closes, Compact, Condition, EveryDesign, Implicit,
                                          RestAssembles, System, Vanishes)
 from kcm_cli.singular.factors import design_factors, screen, tidy
+from kcm_cli.singular.regions import loop_regions, region_empty
 from kcm_cli.singular.statics import LoopStatics
 from kcm_cli.singular.supports import Support
 
@@ -73,16 +74,29 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
         notes.append("the slides on " + ", ".join(l for l, _ in ls.parallel) + " must be parallel")
     if any(f == 0 for f in kept):
         notes.append("a factor vanishes identically: every design of this family is singular")
+    rest = tuple(l for l in mech.mobile_links if l not in links)
+    regions, kept, dropped = _regions(mech, ls, joints, kept, dropped, rest)
+    if not kept:
+        return None, (f"loop {'-'.join(ls.walk.joints)} is never realised: the rest of the "
+                      f"mechanism cannot close ({dropped[-1][1]})")
     common = dict(id=cid, corank=1, support=joints, loops=(ls.walk.joints,),
                   dropped=tuple(dropped), pose_relations=ls.relations + ls.positions,
-                  reading=ls.reading)
+                  reading=ls.reading, regions=regions)
+    explicit = bool(regions) and all(isinstance(p, Closes) for r in regions for p in r.parts)
+    if explicit and all_of is None:
+        names = tuple(dict.fromkeys(_chain_name(p) for r in regions for p in r.parts))
+        where = (RestAssembles(rest, names),)
+        notes.append("each factor holds on a singular design only where its region holds "
+                     "(the rest closes in the configuration that factor's signs fix)")
+        return Condition(**common, codimension=mu + 1 - fib, factors=tuple(kept),
+                         compact_form=Compact((ls.sum,), where),
+                         notes=tuple(notes)), None
     if fib < 0:
         # The rest over-constrains the straightened loop: it must still assemble, which is a
         # further equation on the design. Kept implicit: every joint's equations, the stress
         # on the loop's joints only.
         rs = raw_system(mech, kcm, joints, [l.name for l in mech.links],
                         constrained=[j.name for j in mech.joints])
-        rest = tuple(l for l in mech.mobile_links if l not in links)
         system = System(rs.equations, rs.unknowns,
                         f"the rest of the mechanism ({', '.join(rest)}) over-constrains the "
                         "straightened loop: it must assemble as well")
@@ -93,6 +107,30 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
                      factors=() if all_of else tuple(kept), all_of=all_of,
                      compact_form=Compact((ls.sum,)),
                      notes=rest_note(mech, links) + tuple(notes)), None
+
+
+def _chain_name(p: Closes) -> str:
+    kind = {0: "the joint", 1: "the link", 2: "the dyad"}.get(len(p.arms), "the chain")
+    return f"{kind} {'–'.join(p.joints)}"
+
+
+def _regions(mech: Mechanism, ls: LoopStatics, joints, kept, dropped, rest):
+    """The loop's regions (regions.py), and its factors again: a factor all of whose
+    regions the assumptions make empty moves to `dropped`, with the reason."""
+    regions = loop_regions(mech, ls.walk, joints, kept, rest)
+    if not regions:
+        return (), list(kept), list(dropped)
+    live, why = [], {}
+    for r in regions:
+        reason = region_empty(r)
+        if reason is None:
+            live.append(r)
+        else:
+            why.setdefault(r.factor, reason)
+    covered = {r.factor for r in regions}
+    keep = [f for f in kept if f not in covered or any(r.factor == f for r in live)]
+    gone = [(f, "its rest cannot close: " + why[f]) for f in kept if f not in keep]
+    return tuple(live), keep, list(dropped) + gone
 
 
 def _couple_condition(mech: Mechanism, kcm: KCM, cid: str, joints: Tuple[str, ...],

@@ -16,7 +16,10 @@ Grashof-type condition, Eqs. 14, 19, 20). A condition says
     unknowns solve every equation), and `dropped` (factors the assumptions rule out);
   - to read: `compact_form`, a `Compact` whose `parts` hold together (`SignedSum`
     ρ_0 ± ρ_1 ± … = 0, `Vanishes` e = 0, `EveryDesign`, `Implicit`) and whose `where`
-    qualifiers restrict where it is realised (`RestAssembles`).
+    qualifiers restrict where it is realised (`RestAssembles`);
+  - where it is realised: `regions`, one `Region` per branch (sign choice) of a factor,
+    whose parts (`Closes`: polygon inequalities of an unloaded chain, or a `System`) must
+    hold in the configuration that branch fixes.
 
 Relations hold mathematics (sympy expressions, link and joint names), never pre-written
 sentences to be parsed again. `text()` is each one's plain form, in sympy's `sstr` syntax
@@ -26,9 +29,9 @@ back. Every other form (LaTeX) is written by `kcm_cli.report` from the fields.
 How the model grows
 -------------------
 - Closure regions of the unloaded rest of a mechanism (the rest must still assemble in the
-  support's singular configuration) are further `where` qualifiers: a relation such as
-  "lower ≤ distance ≤ upper" with expressions in the design, or a `System` when no explicit
-  form is known; `check` then reads `where` next to the factors.
+  support's singular configuration) are `regions` (`singular/regions.py`): polygon
+  inequalities "lower ≤ distance ≤ upper" with expressions in the design, or a `System`
+  when no explicit form is known; `check` reads them next to the factors.
 - Explicit closed forms (resultants, discriminants of a forward-kinematics polynomial) are
   `factors` whose compact part is a `Vanishes`; what stays implicit is a `system` whose
   compact part is an `Implicit` listing its pose relations.
@@ -110,13 +113,96 @@ class Implicit:
 
 @dataclass(frozen=True)
 class RestAssembles:
-    """A qualifier: the links `rest`, off the support, must assemble as well (in the
-    condition's `system`)."""
+    """A qualifier: the links `rest`, off the support, must assemble as well: implicitly
+    (in the condition's `system`), or, when `closes` is given, where the condition's
+    `regions` say (`closes` names the unloaded chains whose closure they state)."""
 
     rest: Tuple[str, ...]
+    closes: Tuple[str, ...] = ()
 
     def text(self) -> str:
+        if self.closes:
+            return "where " + " and ".join(self.closes) + " can close (see region)"
         return "and the rest assembles (implicit)"
+
+
+@dataclass(frozen=True)
+class Closes:
+    """A part of a region: the unloaded chain of the rest through `joints` (its ends on the
+    loaded part, or on the base) closes in the support's singular configuration.
+
+    The chain's links have the arms `arms`; `span` is the distance, in that configuration,
+    of the chain's two end points (an explicit expression in the design). They close iff
+    the polygon of sides `arms` + (`span`,) exists: every side at most the sum of the
+    others (|l − l′| ≤ span ≤ l + l′ for a dyad). With one arm the polygon degenerates to
+    the equation span = l, with none to span = 0 (an extra equation on the design)."""
+
+    joints: Tuple[str, ...]
+    arms: Tuple[sympy.Expr, ...]
+    span: sympy.Expr
+
+    @property
+    def equation(self) -> Optional[sympy.Expr]:
+        """span − l (one arm) or span (none): must vanish; None for a true polygon."""
+        if len(self.arms) >= 2:
+            return None
+        return self.span - (self.arms[0] if self.arms else 0)
+
+    def inequalities(self) -> Tuple[sympy.Expr, ...]:
+        """Expressions that are all ≥ 0 exactly when the chain closes (none when
+        `equation` is not None): Σ others − side, for every side."""
+        if len(self.arms) < 2:
+            return ()
+        sides = (self.span,) + tuple(self.arms)
+        total = sympy.Add(*sides)
+        return tuple(total - 2 * side for side in sides)
+
+    def text(self) -> str:
+        chain = "–".join(self.joints)
+        d = sympy.sstr(self.span)
+        if not self.arms:
+            return f"the joint {chain} closes: {d} = 0"
+        if len(self.arms) == 1:
+            return f"the link {chain} reaches: {d} = {sympy.sstr(self.arms[0])}"
+        if len(self.arms) == 2:
+            a, b = (sympy.sstr(x) for x in self.arms)
+            return f"the dyad {chain} can close: |{a} - {b}| <= {d} <= {a} + {b}"
+        sides = ", ".join([d] + [sympy.sstr(x) for x in self.arms])
+        return (f"the chain {chain} can close: 2*max({sides}) <= "
+                f"{sympy.sstr(sympy.Add(self.span, *self.arms))}")
+
+
+@dataclass(frozen=True)
+class Region:
+    """Where one branch of a condition is realised (the closure of the unloaded rest).
+
+    `branch` is the signed sum ρ_0 ± … with one choice of signs (it vanishes on the
+    design); `factor` the reported factor it belongs to (the same up to sign, or, for arms
+    with square roots, the product over their signs that contains it). In the singular
+    configuration this branch fixes, every one of `parts` must hold: `Closes` (explicit
+    polygon inequalities or equations) or a `System` (implicit: the rest's closure
+    equations in the unknowns of what stays free)."""
+
+    branch: sympy.Expr
+    factor: Optional[sympy.Expr]
+    parts: Tuple[Union[Closes, "System"], ...]
+
+    def text(self) -> str:
+        return "; ".join(p.text() if isinstance(p, Closes) else
+                         f"the rest assembles (implicit, {len(p.unknowns)} unknowns)"
+                         for p in self.parts)
+
+
+@dataclass(frozen=True)
+class Let:
+    """An abbreviation in a compact form: `symbol` stands for `value`, any of its signs
+    (s1 = l1 ± l2: the length of a straight chain)."""
+
+    symbol: sympy.Symbol
+    value: SignedSum
+
+    def text(self) -> str:
+        return f"{self.symbol} = {self.value.lhs_text()}"
 
 
 Part = Union[SignedSum, Vanishes, EveryDesign, Implicit]
@@ -131,9 +217,11 @@ class Compact:
 
     parts: Tuple[Part, ...]
     where: Tuple[RestAssembles, ...] = ()
+    let: Tuple[Let, ...] = ()
 
     def text(self) -> str:
         return (" and ".join(p.text() for p in self.parts)
+                + (", with " + ", ".join(x.text() for x in self.let) if self.let else "")
                 + "".join(", " + w.text() for w in self.where))
 
 
@@ -314,6 +402,10 @@ class Condition:
         The geometry in one sentence.
     notes : tuple of str
         What else holds (open conditions, sign rules).
+    regions : tuple of Region
+        Where each factor is realised when the support leaves part of the mechanism
+        unloaded: a factor with regions holds on a singular design only where one of its
+        regions (one per branch) holds; a factor without is not restricted.
     witness : Witness or None
         Attached by `kcm_cli.numeric.witness` on request; not compared.
     """
@@ -331,6 +423,7 @@ class Condition:
     pose_relations: Tuple[PoseRelation, ...] = ()
     reading: str = ""
     notes: Tuple[str, ...] = ()
+    regions: Tuple[Region, ...] = ()
     witness: Optional[Witness] = field(default=None, compare=False)
 
     @property

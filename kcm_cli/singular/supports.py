@@ -2,8 +2,9 @@
 
 A cokernel vector λ of JF (λᵀ JF = 0) is a system of joint reactions in equilibrium on every
 mobile link (a self-stress). A mobile link that carries exactly one loaded joint cannot be in
-equilibrium, so the loaded joints (the *support*) form a sub-mechanism in which every mobile
-link has two or more loaded joints. Links with exactly two joints pass one wrench on
+equilibrium, nor can the base (the reactions on all links sum to zero, so those on the base
+do too), so the loaded joints (the *support*) form a sub-mechanism in which every link,
+the base included, has no loaded joint or two or more. Links with exactly two joints pass one wrench on
 unchanged, so maximal chains of them are loaded all or nothing. This module enumerates the
 candidate supports as sets of such chains; it knows graphs, not geometry.
 """
@@ -148,6 +149,11 @@ def supports(mech: Mechanism, max_chains: int = MAX_CHAINS) -> Tuple[Tuple[Suppo
         for group in combinations(pool, size):
             s = Support(group)
             if any(l != mech.base and s.ends_at(l) == 1 for c in group for l in c.ends):
+                continue
+            if s.ends_at(mech.base) == 1:
+                # The whole support is in equilibrium, so the reactions on the base balance
+                # too: a single loaded joint there carries nothing (a duplicate of the
+                # smaller support without that chain).
                 continue
             if _connected_without_base(group, mech.base):
                 out.append(s)
