@@ -190,6 +190,26 @@ def witness(w, parameters: Sequence[str] = (), pose_names: Optional[Sequence[str
     }
 
 
+def region(r, parameters: Sequence[str] = ()) -> Dict:
+    """One branch's region (docs/json.md, `region`)."""
+    parts = []
+    for p in r.parts:
+        if hasattr(p, "span"):
+            eq = p.equation
+            parts.append({"kind": "closes", "joints": list(p.joints),
+                          "arms": [expr(a) for a in p.arms], "span": expr(p.span),
+                          "equation": None if eq is None else expr(eq),
+                          "inequalities": [expr(e) for e in p.inequalities()],
+                          "text": p.text()})
+        else:
+            parts.append({"kind": "system", "equations": [expr(e) for e in p.equations],
+                          "unknowns": [getattr(u, "name", str(u)) for u in p.unknowns],
+                          "reason": p.reason})
+    return {"branch": expr(r.branch),
+            "factor": None if r.factor is None else _names.ordered_sstr(r.factor, parameters),
+            "parts": parts}
+
+
 def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
     """One condition in the `grashof` shape of docs/json.md."""
     out = {
@@ -208,6 +228,10 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
     }
     if c.all_of is not None:
         out["all_of"] = [expr(e) for e in c.all_of]
+    if c.regions:
+        out["region"] = [region(r, parameters) for r in c.regions]
+    if c.compact_form.let:
+        out["let"] = {str(x.symbol): [expr(t) for t in x.value.terms] for x in c.compact_form.let}
     out.update({
         "dropped": [{"factor": _names.ordered_sstr(f, parameters), "reason": r}
                     for f, r in c.dropped],

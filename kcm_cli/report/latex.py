@@ -303,6 +303,8 @@ def condition(c, names: Optional[Dict] = None, view: str = "grashof") -> str:
         return "\n".join(lines + _witness_comment(c))
     for f, r in c.dropped:
         lines.append(_comment(f"dropped {f}: {r}"))
+    for r in c.regions:
+        lines.append(_comment(f"region of {r.branch} = 0: {r.text()}"))
     lines += _witness_comment(c)
     lines += _design_block(c, names)
     return "\n".join(lines + _pose_block(c, names))

@@ -300,6 +300,9 @@ def condition(c, parameters: Sequence[str] = ()):
             [f"{show(e)} = 0" for e in c.system.equations]
             + ["for some " + ", ".join(getattr(u, "name", str(u)) for u in c.system.unknowns)]
             + ([f"({c.system.reason})"] if c.system.reason else []))))
+    if c.regions:
+        rows.append(("region", _lines([f"{show(r.branch)} = 0: {r.text()}"
+                                       for r in c.regions])))
     if c.dropped:
         rows.append(("dropped", _lines([f"{show(f)}: {r}" for f, r in c.dropped])))
     rows += [("support", ", ".join(c.support) or "-"),
