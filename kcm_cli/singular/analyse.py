@@ -17,7 +17,7 @@ import sympy
 from kcm_cli.deadline import Deadline, OutOfTime, as_deadline
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
-from kcm_cli.singular.components import loop_condition, multi_condition
+from kcm_cli.singular.components import excess, loop_condition, multi_condition
 from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
 from kcm_cli.singular.corank2 import Loaded, corank2_conditions
 from kcm_cli.singular.factors import sign_key
@@ -94,10 +94,18 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
              conditions: List[Condition], loops: List[Loaded], notes: List[str]) -> None:
     """One condition per support, appended to `conditions` as it is found (so that a
     partial analysis keeps it); loaded loops also to `loops`, for corank 2."""
+    skipped: List[str] = []
     for s in sups:
         walk = walk_loop(s, mech.base)
         budget.check("loop " + "-".join(walk.joints) if walk else "support " + "-".join(s.joints))
         if walk is None:
+            over = excess(mech, s)
+            if over:
+                # Counting: the rest puts `over` more equations on the support's singular
+                # configurations than they have freedom, so its designs have codimension
+                # ≥ 2; the smaller system of a multi-loop support is not derived for them.
+                skipped.append("-".join(s.joints))
+                continue
             conditions.append(multi_condition(mech, kcm, s))
             continue
         ls = loop_statics(mech, walk, kcm.pose)
@@ -107,6 +115,10 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
             continue
         loops.append((s, ls, cond))
         conditions.append(cond)
+    if skipped:
+        notes.append(f"{len(skipped)} multi-loop support(s) over-constrained by the unloaded "
+                     "rest (by counting: designs of codimension 2 or more) not derived: "
+                     + "; ".join(skipped[:6]) + ("; …" if len(skipped) > 6 else ""))
 
 
 def _closing_notes(kcm: KCM, sups, conditions) -> List[str]:

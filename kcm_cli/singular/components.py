@@ -39,6 +39,27 @@ def fiber(mech: Mechanism, support_links: Sequence[str], support_joints: Sequenc
     return 3 * k_rest - 2 * t_rest + floating + free_turns
 
 
+def free_turns(mech: Mechanism, support: Support) -> int:
+    """Mobile links of the support whose loaded joints all sit at one point of the link: in
+    a singular configuration each still turns about that point."""
+    loaded = set(support.joints)
+    n = 0
+    for link in support.links:
+        if link == mech.base:
+            continue
+        points = {tuple(sympy.expand(x) for x in j.point_on(link)) for j in mech.joints
+                  if j.name in loaded and link in j.links}
+        n += len(points) == 1
+    return n
+
+
+def excess(mech: Mechanism, support: Support) -> int:
+    """How many equations more than unknowns the unloaded rest puts on the support in its
+    singular configurations (0 when it does not over-constrain it): by counting."""
+    joints = joint_order(mech, support.joints)
+    return max(0, -fiber(mech, support.links, joints, free_turns(mech, support)))
+
+
 def rest_note(mech: Mechanism, support_links: Sequence[str]) -> Tuple[str, ...]:
     """The open condition that the unloaded rest assembles, when there is a rest."""
     rest = [l for l in mech.mobile_links if l not in support_links]
@@ -75,16 +96,17 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
     if any(f == 0 for f in kept):
         notes.append("a factor vanishes identically: every design of this family is singular")
     rest = tuple(l for l in mech.mobile_links if l not in links)
-    regions, kept, dropped = _regions(mech, ls, joints, kept, dropped, rest)
+    regions, kept, dropped = _regions(mech, kcm, ls, joints, kept, dropped, rest)
     if not kept:
         return None, (f"loop {'-'.join(ls.walk.joints)} is never realised: the rest of the "
                       f"mechanism cannot close ({dropped[-1][1]})")
     common = dict(id=cid, corank=1, support=joints, loops=(ls.walk.joints,),
                   dropped=tuple(dropped), pose_relations=ls.relations + ls.positions,
                   reading=ls.reading, regions=regions)
-    explicit = bool(regions) and all(isinstance(p, Closes) for r in regions for p in r.parts)
-    if explicit and all_of is None:
-        names = tuple(dict.fromkeys(_chain_name(p) for r in regions for p in r.parts))
+    if regions and all_of is None:
+        names = tuple(dict.fromkeys(_chain_name(p) if isinstance(p, Closes) else
+                                    f"the rest ({', '.join(rest)}, implicitly)"
+                                    for r in regions for p in r.parts))
         where = (RestAssembles(rest, names),)
         notes.append("each factor holds on a singular design only where its region holds "
                      "(the rest closes in the configuration that factor's signs fix)")
@@ -114,10 +136,10 @@ def _chain_name(p: Closes) -> str:
     return f"{kind} {'–'.join(p.joints)}"
 
 
-def _regions(mech: Mechanism, ls: LoopStatics, joints, kept, dropped, rest):
+def _regions(mech: Mechanism, kcm: KCM, ls: LoopStatics, joints, kept, dropped, rest):
     """The loop's regions (regions.py), and its factors again: a factor all of whose
     regions the assumptions make empty moves to `dropped`, with the reason."""
-    regions = loop_regions(mech, ls.walk, joints, kept, rest)
+    regions = loop_regions(mech, kcm, ls.walk, joints, kept, rest)
     if not regions:
         return (), list(kept), list(dropped)
     live, why = [], {}

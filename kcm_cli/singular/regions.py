@@ -23,6 +23,7 @@ import sympy
 
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.joints import kind_of
+from kcm_cli.kinematics.kcm import KCM
 from kcm_cli.kinematics.pose import cross, trig_normal
 from kcm_cli.singular.conditions import Closes, Region, System
 from kcm_cli.singular.factors import has_root, sign_key
@@ -211,7 +212,43 @@ def _closes(edges: Sequence[_Edge], path, fixed: str) -> Closes:
     return Closes(tuple(names), tuple(arms), _span(start, edges[k].points[1 - s]))
 
 
-def loop_regions(mech: Mechanism, walk: Chain, support_joints: Sequence[str],
+def rest_system(mech: Mechanism, kcm: KCM, walk: Chain, support_joints: Sequence[str],
+                pl: Placement, rest: Sequence[str]) -> System:
+    """The rest's closure, implicitly: the constraint equations of the unloaded joints (and
+    of the loaded joints of free-turning links) with the loop's links placed as in `pl` —
+    moved as one rigid body (φ, X, Y) when the loop floats — in the unknowns of what stays
+    free."""
+    anchored = walk.links[0] == mech.base
+    phi, X, Y = (sympy.Symbol(n, real=True) for n in ("phi_loop", "x_loop", "y_loop"))
+    subs = {}
+    for link, (c, s_, (x, y)) in pl.poses.items():
+        if link == mech.base:
+            continue
+        th, xl, yl = kcm.pose.of_link(link)
+        if not anchored:
+            c, s_ = (c * sympy.cos(phi) - s_ * sympy.sin(phi),
+                     s_ * sympy.cos(phi) + c * sympy.sin(phi))
+            x, y = (x * sympy.cos(phi) - y * sympy.sin(phi) + X,
+                    x * sympy.sin(phi) + y * sympy.cos(phi) + Y)
+        subs.update({sympy.cos(th): c, sympy.sin(th): s_, xl: x, yl: y})
+    held = [j.name for j in mech.joints if j.name not in support_joints]
+    held += [j for j in walk.joints if any(l in pl.free for l in mech.joint(j).links)]
+    eqs = []
+    for i, (jn, _) in enumerate(kcm.rows):
+        if jn in held:
+            e = trig_normal(kcm.equations[i].xreplace(subs))
+            if e != 0:
+                eqs.append(e)
+    unknowns = [u for l in mech.mobile_links if l not in pl.poses for u in kcm.pose.of_link(l)]
+    if not anchored:
+        unknowns += [phi, X, Y]
+    return System(tuple(eqs), tuple(unknowns),
+                  "the rest of the mechanism (" + ", ".join(rest) + ") is not a set of R "
+                  "chains on the flattened loop: its closure is left implicit (its joints' "
+                  "equations with the loop placed)")
+
+
+def loop_regions(mech: Mechanism, kcm: KCM, walk: Chain, support_joints: Sequence[str],
                  kept: Sequence[sympy.Expr], rest: Sequence[str]) -> Tuple[Region, ...]:
     """One region per branch of the loop whose factor is kept, when something of the
     mechanism is unloaded; () when nothing is (or the loop cannot be placed explicitly)."""
@@ -238,9 +275,7 @@ def loop_regions(mech: Mechanism, walk: Chain, support_joints: Sequence[str],
             if cycles is not None:
                 parts = tuple(_closes(edges, c, fixed) for c in cycles)
         if parts is None:
-            parts = (System((), (), "the rest of the mechanism (" + ", ".join(rest) +
-                            ") is not a set of R chains on the loop: its closure is left "
-                            "implicit (the joints' equations with the loop fixed)"),)
+            parts = (rest_system(mech, kcm, walk, support_joints, pl, rest),)
         out.append(Region(pl.branch, factor, parts))
     return tuple(out)
 

@@ -124,6 +124,7 @@ def test_loop_region_is_the_rest_closing(name, loop, solve_for, fact, distance, 
     assert agreed[True] and agreed[False]  # both outcomes were exercised
 
 
+@pytest.mark.slow
 def test_watt1_rest_cannot_close_region_fails_and_oracle_regular(watt1):
     """The issue's example: a Watt I design on a loop-1 factor whose dyad cannot reach
     (|J4 J6| > l3 + l4 at the only flattened configuration): the region fails, and the
