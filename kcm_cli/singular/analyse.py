@@ -106,7 +106,8 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
                 # ≥ 2; the smaller system of a multi-loop support is not derived for them.
                 skipped.append("-".join(s.joints))
                 continue
-            conditions.append(multi_condition(mech, kcm, s))
+            cond, _ = multi_condition(mech, kcm, s, budget)
+            conditions.append(cond)
             continue
         ls = loop_statics(mech, walk, kcm.pose)
         cond, why = loop_condition(mech, kcm, s, ls)

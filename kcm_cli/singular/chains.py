@@ -134,3 +134,78 @@ def raw_system(mech: Mechanism, kcm: KCM, joints: Sequence[str], links: Sequence
     return ChainSystem(tuple(eqs), tuple(unknowns) + tuple(lam),
                        (JointsHold(held_joints), StressBalances(tuple(lam))),
                        "general self-stress system: no closed form for this support")
+
+
+@dataclass(frozen=True)
+class PinnedForm:
+    """The closed form of a support whose one branching link B turns about a pin on the base
+    and is held by two straight chains to the base (Watt II's rocker and its two dyads).
+
+    With c = cos θ_B, s = sin θ_B, each chain i's straightness |A_i − C_i(θ)|² = s_i² is
+    linear in (c, s): K_i + α_i c + β_i s = 0; eliminating θ (c² + s² = 1, the resultant of
+    the two lines and the circle) gives `poly` = N_c² + N_s² − D² = 0 in the design and the
+    chain lengths `lets` (s_i = their arms with any signs); `factors` are its sign choices
+    multiplied out. The pin takes any force, so B balances for any pose: no further
+    equation (the two chains' moments about the pin fix the ratio of their forces)."""
+
+    poly: sympy.Expr
+    lets: Tuple[Tuple[sympy.Symbol, SignedSum], ...]
+    factors: Tuple[sympy.Expr, ...]
+    relations: Tuple[PoseRelation, ...]
+    branch: str
+    pin: str
+
+
+def pinned_form(mech: Mechanism, chains: Sequence[Chain], pose: Pose,
+                deadline=None) -> Optional[PinnedForm]:
+    """`PinnedForm` when the support is one branching link, one R pin to the base and two
+    struts to the base; else None."""
+    pins = [c for c in chains if len(c.joints) == 1]
+    struts_c = [c for c in chains if len(c.joints) >= 2]
+    if len(pins) != 1 or len(struts_c) != 2:
+        return None
+    pin = mech.joint(pins[0].joints[0])
+    if not is_centre(pin) or mech.base not in pin.links:
+        return None
+    b = pin.other(mech.base)
+    frames = Frames(mech, pose)
+    struts = []
+    for c in struts_c:
+        if set(c.ends) != {b, mech.base}:
+            return None
+        s = _strut(mech, c, frames)
+        if s is None:
+            return None
+        struts.append(s)
+    q_pin, a_pin = pin.point_on(b), pin.point_on(mech.base)
+    lines, lets = [], []
+    for i, s in enumerate(struts, 1):
+        first, last = mech.joint(s.chain.joints[0]), mech.joint(s.chain.joints[-1])
+        jb, ja = (first, last) if s.chain.ends[0] == b else (last, first)
+        p, anchor = jb.point_on(b), ja.point_on(mech.base)
+        w = (sympy.expand(p[0] - q_pin[0]), sympy.expand(p[1] - q_pin[1]))
+        d = (sympy.expand(a_pin[0] - anchor[0]), sympy.expand(a_pin[1] - anchor[1]))
+        si = sympy.Symbol(f"s{i}", positive=True)
+        k = trig_normal(d[0] ** 2 + d[1] ** 2 + w[0] ** 2 + w[1] ** 2) - si ** 2
+        alpha = sympy.expand(2 * (d[0] * w[0] + d[1] * w[1]))
+        beta = sympy.expand(2 * (d[1] * w[0] - d[0] * w[1]))
+        lines.append((k, alpha, beta))
+        lets.append((si, s.relation.length))
+    (k1, a1, b1), (k2, a2, b2) = lines
+    det = a1 * b2 - a2 * b1
+    nc = k2 * b1 - k1 * b2
+    ns = a2 * k1 - a1 * k2
+    poly = trig_normal(nc ** 2 + ns ** 2 - det ** 2)
+    if poly == 0:
+        return None
+    content, prim = sympy.factor_terms(poly).as_coeff_Mul()
+    poly = sympy.expand(prim) if content.is_number else poly
+    families = [sign_family(list(s.relation.length.terms)) for s in struts]
+    factors = []
+    for f1 in families[0]:
+        for f2 in families[1]:
+            if deadline is not None:
+                deadline.check("the closed form of a pinned branching link")
+            factors.append(trig_normal(poly.subs({lets[0][0]: f1, lets[1][0]: f2})))
+    relations = tuple(s.relation for s in struts)
+    return PinnedForm(poly, tuple(lets), tuple(factors), relations, b, pin.name)

@@ -13,8 +13,8 @@ import sympy
 
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
-from kcm_cli.singular.chains import chain_system, raw_system
-from kcm_cli.singular.conditions import (Closes, Compact, Condition, EveryDesign, Implicit,
+from kcm_cli.singular.chains import chain_system, pinned_form, raw_system
+from kcm_cli.singular.conditions import (Closes, Compact, Condition, EveryDesign, Implicit, Let,
                                          RestAssembles, System, Vanishes)
 from kcm_cli.singular.factors import design_factors, screen, tidy
 from kcm_cli.singular.regions import loop_regions, region_empty
@@ -179,24 +179,67 @@ def _couple_condition(mech: Mechanism, kcm: KCM, cid: str, joints: Tuple[str, ..
                      notes=("where it assembles, every configuration is singular",)), None
 
 
-def multi_condition(mech: Mechanism, kcm: KCM, support: Support) -> Condition:
+def chain_reading(mech: Mechanism, chain) -> str:
+    """What a loaded chain does, by the kinds of its joints: its force line runs through its
+    R centres and perpendicular to its slides."""
+    from kcm_cli.singular.statics import is_centre
+
+    joints = [mech.joint(j) for j in chain.joints]
+    rs = [j.name for j in joints if is_centre(j)]
+    ps = [j.name for j in joints if not is_centre(j)]
+    if len(joints) == 1:
+        return f"{joints[0].name} takes a force through its centre" if rs else \
+            f"{joints[0].name} takes a force normal to its slide"
+    if not ps:
+        return f"{'–'.join(rs)} straight or folded"
+    slides = ("the guide" if len(ps) == 1 else "the guides") + " of " + ", ".join(ps)
+    if len(rs) >= 2 and not is_centre(joints[0]) and all(is_centre(j) for j in joints[1:]):
+        return f"the rod {'–'.join(rs)} perpendicular to {slides}"
+    if len(rs) >= 2:
+        return (f"{', '.join(rs)} on a line perpendicular to {slides}"
+                + (" (at its extreme)" if len(ps) == 1 else ""))
+    return f"its force line through {rs[0]} perpendicular to {slides}" if rs else \
+        f"its force line perpendicular to {slides}"
+
+
+def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
     """A self-stress loading several loops at once (the 3-RPR's fourth component): the
     chains' system when every chain is a strut, else the raw self-stress system."""
     joints = joint_order(mech, support.joints)
+    fib = fiber(mech, support.links, joints)
+    pf = pinned_form(mech, support.chains, kcm.pose, deadline)
+    if pf is not None:
+        kept, dropped = screen(tidy(pf.factors))
+        lets = tuple(Let(sym, val) for sym, val in pf.lets)
+        names = ", ".join(f"{'-'.join(r.joints)} ({sym})" for r, (sym, _) in
+                          zip(pf.relations, pf.lets))
+        return Condition(
+            id="support-" + "-".join(joints), corank=1, support=joints,
+            loops=tuple(c.joints for c in support.chains), factors=tuple(kept),
+            dropped=tuple(dropped), compact_form=Compact((Vanishes(pf.poly),), let=lets),
+            pose_relations=pf.relations,
+            codimension=kcm.p - kcm.c + 1 - max(fib, 0),
+            reading=(f"the chains {names} are straight or folded, holding {pf.branch} "
+                     f"about its pivot {pf.pin}: eliminating its angle (the resultant of "
+                     "the two chains' conditions, linear in its cosine and sine) gives the "
+                     "polynomial"),
+            notes=rest_note(mech, support.links) + (
+                "the chains' forces balance about the pivot whenever neither passes "
+                "through it",)), None
     cs = chain_system(mech, support.chains, kcm.pose)
     if cs is None:
         cs = raw_system(mech, kcm, joints, support.links)
-    fib = fiber(mech, support.links, joints)
     branch = support.branch_links(mech.base)
-    reading = ("a self-stress loads the chains " +
-               "; ".join("-".join(c.joints) for c in support.chains) +
-               f" together: each chain straight along its line, the lines balancing "
-               f"{', '.join(branch)}")
+    lines = "meeting in one point (or parallel)" if (len(branch) == 1 and len(
+        support.chains) == 3) else "balancing"
+    reading = ("a self-stress loads the chains together: " +
+               "; ".join(chain_reading(mech, c) for c in support.chains) +
+               f"; their force lines {lines} on {', '.join(branch)}")
     return Condition(id="support-" + "-".join(joints), corank=1, support=joints,
                      loops=tuple(c.joints for c in support.chains),
                      system=System(cs.equations, cs.unknowns, cs.reason),
                      compact_form=Compact((Implicit(cs.relations),)),
                      pose_relations=cs.relations,
                      codimension=kcm.p - kcm.c + 1 - max(fib, 0), reading=reading,
-                     notes=rest_note(mech, support.links))
+                     notes=rest_note(mech, support.links)), None
 
