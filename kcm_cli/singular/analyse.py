@@ -91,34 +91,45 @@ def _without_repeats(conditions: List[Condition], notes: List[str]) -> List[Cond
 
 
 def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadline,
-             conditions: List[Condition], loops: List[Loaded], notes: List[str]) -> None:
+             conditions: List[Condition], loops: List[Loaded], notes: List[str],
+             overconstrained: bool = False) -> None:
     """One condition per support, appended to `conditions` as it is found (so that a
     partial analysis keeps it); loaded loops also to `loops`, for corank 2."""
     skipped: List[str] = []
+    overloaded: List[str] = []
     for s in sups:
         walk = walk_loop(s, mech.base)
         budget.check("loop " + "-".join(walk.joints) if walk else "support " + "-".join(s.joints))
+        if excess(mech, s) and (walk is None or not overconstrained):
+            # Counting, before any symbolic work: the rest puts more equations on the
+            # support's singular configurations than they have freedom, so its designs have
+            # codimension ≥ 2 (a random line of designs misses them); derived only on request
+            # (single loops, `overconstrained=True`).
+            skipped.append("-".join(s.joints))
+            continue
         if walk is None:
-            over = excess(mech, s)
-            if over:
-                # Counting: the rest puts `over` more equations on the support's singular
-                # configurations than they have freedom, so its designs have codimension
-                # ≥ 2; the smaller system of a multi-loop support is not derived for them.
-                skipped.append("-".join(s.joints))
-                continue
             cond, _ = multi_condition(mech, kcm, s, budget)
             conditions.append(cond)
             continue
-        ls = loop_statics(mech, walk, kcm.pose)
+        ls = loop_statics(mech, walk, kcm.pose, budget)
         cond, why = loop_condition(mech, kcm, s, ls)
         if cond is None:
             notes.append(why)
             continue
-        loops.append((s, ls, cond))
+        if cond.codimension <= kcm.p - kcm.c + 1:
+            loops.append((s, ls, cond))
+        else:
+            # Already of design codimension ≥ 2 (the rest over-constrains the loop): loaded
+            # together with another loop it would be ≥ 3; not combined, to keep the corank-2
+            # enumeration growing with the answer.
+            overloaded.append(cond.id)
         conditions.append(cond)
+    if overloaded:
+        notes.append(f"{len(overloaded)} loop(s) over-constrained by the rest (design "
+                     "codimension ≥ 2) not combined into corank-2 conditions")
     if skipped:
-        notes.append(f"{len(skipped)} multi-loop support(s) over-constrained by the unloaded "
-                     "rest (by counting: designs of codimension 2 or more) not derived: "
+        notes.append(f"{len(skipped)} support(s) over-constrained by the unloaded rest (by "
+                     "counting: designs of codimension 2 or more) not derived: "
                      + "; ".join(skipped[:6]) + ("; …" if len(skipped) > 6 else ""))
 
 
@@ -139,7 +150,7 @@ def _closing_notes(kcm: KCM, sups, conditions) -> List[str]:
 
 
 def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadline] = None,
-            crosscheck: bool = False) -> Analysis:
+            crosscheck: bool = False, overconstrained: bool = False) -> Analysis:
     r"""Every component of Σ with its Grashof-type condition.
 
     Parameters
@@ -153,6 +164,9 @@ def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadl
         finished.
     crosscheck : bool
         Also eliminate the pose parameters by a Gröbner basis and compare (a note).
+    overconstrained : bool
+        Also derive single loops that the unloaded rest over-constrains (designs of
+        codimension ≥ 2, found by counting; by default listed in a note only).
 
     Returns
     -------
@@ -186,7 +200,7 @@ def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadl
                         tuple(notes), complete, mech.mobile_links)
 
     try:
-        _corank1(mech, kcm, sups, budget, conditions, loops, notes)
+        _corank1(mech, kcm, sups, budget, conditions, loops, notes, overconstrained)
         conditions = _without_repeats(conditions, notes)
         conditions.extend(corank2_conditions(mech, kcm, loops, budget))
         if crosscheck:

@@ -16,7 +16,7 @@ from kcm_cli.kinematics.kcm import KCM
 from kcm_cli.singular.chains import chain_system, pinned_form, raw_system
 from kcm_cli.singular.conditions import (Closes, Compact, Condition, EveryDesign, Implicit, Let,
                                          RestAssembles, System, Vanishes)
-from kcm_cli.singular.factors import design_factors, screen, tidy
+from kcm_cli.singular.factors import design_factors, has_root, screen, tidy
 from kcm_cli.singular.regions import loop_regions, region_empty
 from kcm_cli.singular.statics import LoopStatics
 from kcm_cli.singular.supports import Support
@@ -89,6 +89,10 @@ def loop_condition(mech: Mechanism, kcm: KCM, support: Support,
         return None, (f"loop {'-'.join(ls.walk.joints)} is never loaded: no factor of "
                       f"{ls.sum.text()} can vanish ({dropped[0][1] if dropped else 'none'})")
     all_of, notes = None, []
+    if any(has_root(f) for f in kept):
+        notes.append("the factors keep their square roots, each the positive root (the ± "
+                     "form); they are multiplied out into polynomials only within a size "
+                     "budget")
     if ls.parallel:
         # A link with two loaded slides: they must be parallel as well (codimension 2).
         all_of = tuple(sympy.expand(e) for _, e in ls.parallel) + (sympy.Mul(*kept),)

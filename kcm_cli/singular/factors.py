@@ -44,8 +44,9 @@ def _sign(term: sympy.Expr) -> int:
 
 def _ruled_out(f: sympy.Expr):
     """Why the declared assumptions say `f` cannot vanish, or None."""
-    if f.is_number and f != 0:
-        return "a non-zero constant"
+    if f.is_number:
+        # Decided numerically (50 digits): a sum of roots may be zero without sympy seeing it.
+        return None if abs(sympy.N(f, 50)) < sympy.Float("1e-40") else "a non-zero constant"
     if f.is_positive:
         return "positive by the declared assumptions"
     if f.is_negative:
@@ -60,7 +61,7 @@ def screen(factors: Sequence[sympy.Expr]) -> Tuple[List[sympy.Expr], List[Tuple[
     (`positive: true` makes l1 = 0 and d0 + l1 + l2 + d3 = 0 impossible)."""
     kept, dropped = [], []
     for f in factors:
-        if isinstance(f, sympy.Add) and len(f.args) > 2:
+        if isinstance(f, sympy.Add) and len(f.args) > 2 and not f.is_number:
             # A sum is ruled out when all its terms have one known sign; asking each term
             # is far cheaper than the assumption system on the whole sum (2^(n-1) factors).
             signs = {_sign(t) for t in f.args}
@@ -105,12 +106,21 @@ def design_factors(expr: sympy.Expr) -> Tuple[List[sympy.Expr], List[Tuple[sympy
     return screen([sympy.expand(f) for f, _ in fl])
 
 
-def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
-    """ρ_0 ± ρ_1 ± … as polynomial factors, first sign fixed, in binary sign order.
+EXPAND_BUDGET = 20_000  # characters of one multiplied-out factor (issue 9, item 5)
+EXPAND_ROOTS = 3  # square-root arms multiplied out at most (2^3 sign choices per factor)
+
+
+def sign_family(lengths: Sequence[sympy.Expr], deadline=None,
+                expand: bool = False) -> List[sympy.Expr]:
+    """ρ_0 ± ρ_1 ± … as factors, first sign fixed, in binary sign order.
 
     Arms that are square roots (the distance of two general points, like anchors 2 and 3 of
     the 3-RPR) are multiplied out over their signs, Π_ε (A + Σ ε_j √R_j), which is even in
-    every √R_j and so a polynomial: the reported factors are polynomials in the design (docs/json.md)."""
+    every √R_j and so a polynomial in the design (docs/json.md) — when there are at most
+    `EXPAND_ROOTS` of them and each product stays within `EXPAND_BUDGET` characters (or
+    `expand` asks for it). Otherwise the factors keep their roots, one per sign choice
+    (each root its positive value): the ± form, evaluated as it stands. `deadline` is
+    checked inside the loops (a 7R loop with bent links has 2^6 sign choices)."""
     nz = [sympy.expand(l) for l in lengths if l != 0]
     if not nz:
         return [sympy.Integer(0)]
@@ -118,7 +128,12 @@ def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
     radical = [l for l in nz if has_root(l)]
     if not rational:
         rational, radical = radical[:1], radical[1:]
-    linear = _explicit_family(rational)
+    if radical and not expand and (len(radical) > EXPAND_ROOTS
+                                   or all(l.is_number for l in nz)):
+        # Kept in the ± form: multiplying out 2^r sign choices would be huge (or, for
+        # numbers, pointless: each sign choice is a number, decided as it is).
+        return _explicit_family(nz, deadline)
+    linear = _explicit_family(rational, deadline)
     if not radical:
         return linear
     a = sympy.Dummy("a")
@@ -130,17 +145,31 @@ def sign_family(lengths: Sequence[sympy.Expr]) -> List[sympy.Expr]:
     poly = sympy.Poly(prod, *roots)
     reduced = sympy.Integer(0)
     for powers, coeff in poly.terms():
+        if deadline is not None:
+            deadline.check("multiplying out a condition's square-root arms")
         if any(k % 2 for k in powers):
             return _explicit_family(nz)  # not even (cannot happen): keep the roots
         term = coeff
         for r, k in zip(roots, powers):
             term *= squares[r] ** (k // 2)
         reduced += term
-    return [trig_normal(reduced.subs(a, f)) for f in linear]
+    out = []
+    for f in linear:
+        if deadline is not None:
+            deadline.check("multiplying out a condition's square-root arms")
+        e = trig_normal(reduced.subs(a, f))
+        if not expand and len(sympy.sstr(e)) > EXPAND_BUDGET:
+            return _explicit_family(nz, deadline)
+        out.append(e)
+    return out
 
 
-def _explicit_family(nz):
+def _explicit_family(nz, deadline=None):
     """nz[0] ± nz[1] ± …, first sign fixed, in binary sign order (each −l expanded once)."""
     pairs = [(l, sympy.expand(-l)) for l in nz[1:]]
-    return [sympy.Add(nz[0], *[p if s > 0 else m for s, (p, m) in zip(signs, pairs)])
-            for signs in product((1, -1), repeat=len(pairs))]
+    out = []
+    for signs in product((1, -1), repeat=len(pairs)):
+        if deadline is not None:
+            deadline.check("the sign choices of a condition")
+        out.append(sympy.Add(nz[0], *[p if s > 0 else m for s, (p, m) in zip(signs, pairs)]))
+    return out

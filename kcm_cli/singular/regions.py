@@ -15,6 +15,7 @@ stays implicit: a `System` of the rest's closure equations.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from itertools import product
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -40,8 +41,13 @@ def _norm(v) -> sympy.Expr:
 
 def _span(a: Vec, b: Vec) -> sympy.Expr:
     """The distance of two points, as short as sympy makes it."""
-    d2 = trig_normal((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2)
-    if d2.is_Add and len(d2.args) <= 8:
+    return _root(trig_normal((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2))
+
+
+@functools.lru_cache(maxsize=4096)
+def _root(d2: sympy.Expr) -> sympy.Expr:
+    """√d2; a polynomial perfect square (no trigonometric terms) as |its root|."""
+    if d2.is_Add and len(d2.args) <= 40 and not d2.has(sympy.sin, sympy.cos):
         d2 = sympy.factor(d2)  # a perfect square reads as a difference: |a0 - b1 + 6|
     return sympy.sqrt(d2)
 
@@ -314,18 +320,23 @@ def _never_zero(e: sympy.Expr) -> bool:
     return _one_sign(e) != 0
 
 
+def _term_sign(t: sympy.Expr) -> int:
+    """+1 / −1 for a number or a number times positive symbols (and their powers), else 0
+    (no assumption queries on roots: cheap)."""
+    coeff, rest = t.as_coeff_Mul()
+    if coeff == 0:
+        return 0
+    for f in sympy.Mul.make_args(rest):
+        base = f.base if f.is_Pow and f.exp.is_Integer else f
+        if not (base == 1 or (base.is_Symbol and base.is_positive)):
+            return 0
+    return 1 if coeff > 0 else -1
+
+
 def _one_sign(e: sympy.Expr) -> int:
     """+1 / −1 when every term of e has that sign by the assumptions, else 0."""
-    terms = e.args if isinstance(e, sympy.Add) else (e,)
-    signs = set()
-    for t in terms:
-        if t.is_positive:
-            signs.add(1)
-        elif t.is_negative:
-            signs.add(-1)
-        else:
-            return 0
-    return signs.pop() if len(signs) == 1 else 0
+    signs = {_term_sign(t) for t in sympy.Add.make_args(e)}
+    return signs.pop() if len(signs) == 1 and 0 not in signs else 0
 
 
 def region_empty(region: Region) -> Optional[str]:

@@ -147,7 +147,7 @@ class LoopStatics:
     closure: sympy.Expr = sympy.Integer(0)  # all-P loop: Im Π r_out r̄_in, zero when it closes
 
 
-def loop_statics(mech: Mechanism, walk: Chain, pose: Pose) -> LoopStatics:
+def loop_statics(mech: Mechanism, walk: Chain, pose: Pose, deadline=None) -> LoopStatics:
     """What a self-stress along one loop forces: its factors, pose relations, reading."""
     joints = [mech.joint(j) for j in walk.joints]
     rj = [j.name for j in joints if is_centre(j)]
@@ -159,7 +159,7 @@ def loop_statics(mech: Mechanism, walk: Chain, pose: Pose) -> LoopStatics:
                            "dependent, a couple loads it in every configuration", True,
                            _angle_closure(mech, walk))
     lengths = declared_order(mech, [a.length for a in arms])
-    factors = tuple(sign_family(lengths))
+    factors = tuple(sign_family(lengths, deadline))
     relations = _relations(mech, arms, joints)
     positions = _slide_positions(mech, joints, pose)
     parallel = tuple((a.link, a.parallel) for a in arms

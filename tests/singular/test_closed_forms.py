@@ -36,7 +36,7 @@ import facts  # noqa: E402
 def watt2():
     mech = load_mechanism(LITERATURE / "watt2.yaml")
     a = analyse(mech)
-    (c,) = [c for c in a.conditions if len(c.support) == 7]
+    (c,) = [c for c in a.conditions if len(c.support) == 7 and c.corank == 1]
     return mech, c
 
 

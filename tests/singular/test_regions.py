@@ -175,7 +175,8 @@ def test_overconstrained_loop_region_is_an_equation():
     reach it: an equation |P O1| = a1 (codimension one more), checked on the flattened
     configuration computed by hand."""
     mech = load_mechanism_text(chained_fourbars(2))
-    a = analyse(mech)
+    assert not [c for c in analyse(mech).conditions if len(c.support) == 6]  # by default
+    a = analyse(mech, overconstrained=True)
     c = by_support(a, ("J0", "J2", "J3", "J4", "J5", "J6"))
     assert c.regions
     a0, a1, b1 = (mech.parameter(n).symbol for n in ("a0", "a1", "b1"))
