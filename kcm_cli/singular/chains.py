@@ -64,9 +64,11 @@ def _strut(mech: Mechanism, c: Chain, frames: Frames) -> Optional[_Strut]:
                   StraightChain(c.joints, (first.name, last.name), SignedSum(tuple(lengths))))
 
 
-def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose):
+def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose,
+             pins: Sequence[Tuple[Chain, sympy.Matrix, Tuple[sympy.Symbol, sympy.Symbol]]] = ()):
     """Force and moment sums on every branching link under the struts' forces
-    μ_e (C_end − C_start): three linear forms in the μ per link."""
+    μ_e (C_end − C_start) and the pins' forces f (any direction, through the pin's centre):
+    three linear forms in the μ and f per link."""
     balance = []
     for l in branch:
         fx = fy = m = sympy.Integer(0)
@@ -78,6 +80,12 @@ def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose):
                     fx += sgn * mu * w[0]
                     fy += sgn * mu * w[1]
                     m += sgn * mu * cross(point - a, w)
+        for c, point, (px, py) in pins:
+            for end, sgn in ((c.ends[0], 1), (c.ends[1], -1)):
+                if end == l:
+                    fx += sgn * px
+                    fy += sgn * py
+                    m += sgn * cross(point - a, (px, py))
         balance.extend([fx, fy, m])
     return balance
 
@@ -88,19 +96,36 @@ def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Option
     ends in a P joint or carries no arm (the general system is used instead)."""
     frames = Frames(mech, pose)
     struts: List[_Strut] = []
+    pins = []
+    pin_eqs: List[sympy.Expr] = []
     branch: List[str] = []
     for c in chains:
-        s = _strut(mech, c, frames)
-        if s is None:
-            return None
-        struts.append(s)
+        j = mech.joint(c.joints[0])
+        if len(c.joints) == 1 and is_centre(j):
+            # A single R joint between two nodes: a pin, its force any through its centre;
+            # its constraint equations hold.
+            f = tuple(sympy.Symbol(f"f_{j.name}_{k}", real=True) for k in "xy")
+            point = frames.place(c.ends[0], j.point_on(c.ends[0]))
+            other = frames.place(c.ends[1], j.point_on(c.ends[1]))
+            pins.append((c, point, f))
+            pin_eqs += [trig_normal(e) for e in point - other if trig_normal(e) != 0]
+        else:
+            s = _strut(mech, c, frames)
+            if s is None:
+                return None
+            struts.append(s)
         branch += [l for l in c.ends if l != mech.base and l not in branch]
-    eqs = [s.equation for s in struts]
+    if not struts:
+        return None
+    eqs = [s.equation for s in struts] + pin_eqs
     relations: List[PoseRelation] = [s.relation for s in struts]
     unknowns: List[sympy.Symbol] = [u for l in branch for u in pose.of_link(l)]
     mus = [sympy.Symbol(f"mu_{i}", real=True) for i in range(len(struts))]
-    balance = _balance(branch, struts, mus, pose)
-    if len(branch) == 1 and len(struts) == 3:
+    balance = _balance(branch, struts, mus, pose, pins)
+    if pins:
+        relations.append(JointsHold(tuple(c.joints[0] for c, _, _ in pins)))
+        unknowns.extend(u for _, _, f in pins for u in f)
+    if len(branch) == 1 and len(struts) == 3 and not pins:
         # Three forces on one link balance iff their lines meet in a point (or are
         # parallel): the 3 × 3 determinant of their coefficients vanishes.
         mat = sympy.Matrix([[sympy.expand(b).coeff(mu) for mu in mus] for b in balance])
@@ -110,9 +135,13 @@ def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Option
         eqs.extend(trig_normal(b.subs(mus[0], 1)) for b in balance)
         unknowns.extend(mus[1:])
         relations.append(ForcesBalance(tuple(mus[1:])))
-    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations),
-                       "eliminating the branching links' poses needs the discriminant of a "
-                       "forward-kinematics system (degree 6 for a 3-RPR platform): left implicit")
+    reason = ("eliminating the branching links' poses needs the discriminant of a "
+              "forward-kinematics system (degree 6 for a 3-RPR platform): left implicit"
+              if not pins else
+              f"{len(branch)} branching links held by straight chains and pins: their poses "
+              "are not eliminated (left implicit, "
+              f"{len(unknowns)} unknowns)")
+    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations), reason)
 
 
 def raw_system(mech: Mechanism, kcm: KCM, joints: Sequence[str], links: Sequence[str],
