@@ -1,0 +1,86 @@
+"""Issue 9, scale: conditions found by structure (supports, counting, statics), growing like
+the answer; radical arms kept in their ± form.
+
+- Chains of m four-bar loops (tests/literature/generate.py `fourbar_chain`, a generalised
+  Watt II): the codimension-1 conditions are exactly the m + m(m−1)/2 supports the literature
+  facts list (`fourbar_chain_components`, verified by the oracle), no more.
+- tests/strategies.py `chained_fourbars(m)`: m + m(m−1)/2 corank-1 conditions as well.
+- The 6R loop with bent arms: the ± form with square roots, never a multiplied-out factor
+  beyond the budget; its factors vanish at a design the independent oracle constructs with a
+  self-stress on the loop, and not at the file's (regular) design.
+- A 7R loop with links off the x axis honours the time budget (exit as PartialAnalysis).
+"""
+from __future__ import annotations
+
+import sys
+
+import pytest
+import sympy
+
+from kcm_cli.deadline import Deadline
+from kcm_cli.io.loader import load_mechanism_text
+from kcm_cli.singular.analyse import PartialAnalysis, analyse
+from kcm_cli.singular.factors import EXPAND_BUDGET, has_root
+
+from paths import LITERATURE
+
+sys.path.insert(0, str(LITERATURE))
+sys.path.insert(0, str(LITERATURE.parent / "oracle"))
+sys.path.insert(0, str(LITERATURE.parent))
+
+import generate  # noqa: E402
+from strategies import chained_fourbars  # noqa: E402
+
+
+def codim1(mech, a):
+    mu = len(mech.mobile_links) * 3 - 2 * len(mech.joints)
+    return [c for c in a.conditions if c.corank == 1 and c.codimension == mu + 1]
+
+
+@pytest.mark.parametrize("m", [1, 2, 3])
+def test_fourbar_chain_supports_are_the_facts(m):
+    mech = load_mechanism_text(generate.fourbar_chain(m))
+    a = analyse(mech)
+    got = {frozenset(c.support) for c in codim1(mech, a)}
+    expected = {frozenset(s) for s in generate.fourbar_chain_components(m)}
+    assert got == expected
+    assert len(got) == m + m * (m - 1) // 2
+
+
+@pytest.mark.parametrize("m", [3, 5])
+def test_chained_fourbars_count(m):
+    mech = load_mechanism_text(chained_fourbars(m))
+    a = analyse(mech)
+    assert len([c for c in a.conditions if c.corank == 1]) == m + m * (m - 1) // 2
+    assert len(codim1(mech, a)) == m + m * (m - 1) // 2
+
+
+@pytest.mark.parametrize("r", [4, 6])
+def test_bent_6r_compact_radicals(r):
+    import cases
+
+    name = f"gen:bent:{r}"
+    mech = load_mechanism_text(generate.bent_6r(r))
+    (c,) = analyse(mech).conditions
+    assert c.compact.count("sqrt(") == r
+    assert all(has_root(f) for f in c.factors)
+    assert max(len(sympy.sstr(f)) for f in c.factors) <= EXPAND_BUDGET
+    k = cases.construction_support(name, tuple(f"J{i}" for i in range(6)))
+    assert k is not None
+    on = {p.symbol: k.design[p.name] for p in mech.parameters}
+    assert min(abs(float(f.subs(on))) for f in c.factors) < 1e-9
+    off = {p.symbol: cases.file_design(name)[p.name] for p in mech.parameters}
+    assert min(abs(float(f.subs(off))) for f in c.factors) > 1e-3
+
+
+def test_seven_r_off_axis_honours_the_deadline():
+    joints = "\n".join(f"  - {{name: J{i}, type: R, links: [b{i % 7}, b{i - 1}], "
+                       f"points: [[0, 0], [{i}, 1]]}}" for i in range(1, 8))
+    mech = load_mechanism_text("name: 7R\nlinks: [b0, b1, b2, b3, b4, b5, b6]\nbase: b0\n"
+                               "joints:\n" + joints + "\n")
+    with pytest.raises(PartialAnalysis) as e:
+        analyse(mech, deadline=Deadline(0.05))
+    assert not e.value.analysis.complete
+    # With time, every sign choice is a non-zero number: no singular design.
+    a = analyse(mech)
+    assert not a.conditions and any("never loaded" in n for n in a.notes)
