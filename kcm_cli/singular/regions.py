@@ -49,6 +49,11 @@ def _root(d2: sympy.Expr) -> sympy.Expr:
     """√d2; a polynomial perfect square (no trigonometric terms) as |its root|."""
     if d2.is_Add and len(d2.args) <= 40 and not d2.has(sympy.sin, sympy.cos):
         d2 = sympy.factor(d2)  # a perfect square reads as a difference: |a0 - b1 + 6|
+    elif d2.is_Add and len(d2.args) <= 40:
+        # cos a cos b + sin a sin b → cos(a − b): the law of cosines as one reads it.
+        from sympy.simplify.fu import TR10i
+
+        d2 = TR10i(d2)
     return sympy.sqrt(d2)
 
 
@@ -79,8 +84,6 @@ def place_loop(mech: Mechanism, walk: Chain) -> Optional[List[Placement]]:
     if v0 == (0, 0):
         return None
     rho0 = _norm(v0)
-    if has_root(rho0):
-        return None
     u = (v0[0] / rho0, v0[1] / rho0)
     arms = []
     for i in range(1, k):
@@ -88,11 +91,12 @@ def place_loop(mech: Mechanism, walk: Chain) -> Optional[List[Placement]]:
         a, b = joints[i - 1].point_on(link), joints[i].point_on(link)
         v = (sympy.expand(b[0] - a[0]), sympy.expand(b[1] - a[1]))
         rho = None if v == (0, 0) else _norm(v)
-        if rho is not None and has_root(rho):
-            # An arm between two general points: the placement divides by square roots and
-            # the spans would not stay short; left implicit.
-            return None
         arms.append((link, a, v, rho))
+    roots = sum(has_root(x[3]) for x in arms if x[3] is not None) + has_root(rho0)
+    if roots > MAX_ROOT_ARMS:
+        # Arms between general points: the placement divides by their square roots and the
+        # spans would not stay short; left without a region.
+        return None
     signed = [x for x in arms if x[3] is not None]
     out = []
     for signs in product((1, -1), repeat=len(signed)):
@@ -124,6 +128,8 @@ class _Edge:
     points: Tuple[Vec, Vec]  # in the bodies' frames (the fixed body: world of the placement)
     is_r: bool
 
+
+MAX_ROOT_ARMS = 1  # square-root arms a loop may have and still be placed explicitly
 
 FIXED = "<fixed>"
 FLOAT = "<loop>"
@@ -269,6 +275,8 @@ def loop_regions(mech: Mechanism, kcm: KCM, walk: Chain, support_joints: Sequenc
         keys[sign_key(f)] = f
     out = []
     for pl in placements:
+        if _never_zero(pl.branch):
+            continue  # e.g. h + l1 + l2 + √(…): no design is on this branch
         factor = keys.get(sign_key(pl.branch))
         if factor is None:
             factor = _containing(pl.branch, kept)
@@ -327,6 +335,8 @@ def _term_sign(t: sympy.Expr) -> int:
     if coeff == 0:
         return 0
     for f in sympy.Mul.make_args(rest):
+        if f.is_Pow and f.exp == sympy.Rational(1, 2):
+            continue  # a principal square root: ≥ 0 (a distance), taken as positive
         base = f.base if f.is_Pow and f.exp.is_Integer else f
         if not (base == 1 or (base.is_Symbol and base.is_positive)):
             return 0

@@ -40,6 +40,12 @@ def watt1():
 
 
 @pytest.fixture(scope="module")
+def stephenson2():
+    mech = load_mechanism(LITERATURE / "stephenson2.yaml")
+    return mech, analyse(mech)
+
+
+@pytest.fixture(scope="module")
 def watt2():
     mech = load_mechanism(LITERATURE / "watt2.yaml")
     return mech, analyse(mech)
@@ -89,6 +95,8 @@ CASES = [
     ("watt1", ("J2", "J4", "J5", "J6"), "p", facts.watt1_loop2, "bo"),
     ("watt2", ("J0", "J1", "J2", "J3"), "g1", facts.watt2_loop1, "cc0"),
     ("watt2", ("J3", "J4", "J5", "J6"), "g2", facts.watt2_loop2, "aa0"),
+    # a floating loop with a square-root arm |B P|
+    ("stephenson2", ("J1", "J2", "J3", "J4"), "h", facts.stephenson2_float4, "a0d"),
 ]
 
 
@@ -99,7 +107,8 @@ def test_loop_region_is_the_rest_closing(name, loop, solve_for, fact, distance, 
     the four-bar's), and the region holds exactly when the facts say the rest closes."""
     mech, analysis = request.getfixturevalue(name)
     c = by_support(analysis, loop)
-    assert c.regions and len(c.regions) == len(c.factors)
+    # one region per branch; a factor with a square-root arm holds two branches (±root)
+    assert c.regions and {r.factor for r in c.regions} == set(c.factors)
     assert "can close" in c.compact
     rng = random.Random(9)
     agreed = {True: 0, False: 0}
