@@ -235,6 +235,7 @@ def pinned_form(mech: Mechanism, chains: Sequence[Chain], pose: Pose,
         for f2 in families[1]:
             if deadline is not None:
                 deadline.check("the closed form of a pinned branching link")
-            factors.append(trig_normal(poly.subs({lets[0][0]: f1, lets[1][0]: f2})))
+            # poly is already trigonometric-normal and the lengths bring no sines: expand.
+            factors.append(sympy.expand(poly.subs({lets[0][0]: f1, lets[1][0]: f2})))
     relations = tuple(s.relation for s in struts)
     return PinnedForm(poly, tuple(lets), tuple(factors), relations, b, pin.name)
