@@ -40,13 +40,12 @@ def fiber(mech: Mechanism, support_links: Sequence[str], support_joints: Sequenc
 
 
 def free_turns(mech: Mechanism, support: Support) -> int:
-    """Mobile links of the support whose loaded joints all sit at one point of the link: in
-    a singular configuration each still turns about that point."""
+    """Links of the support whose loaded joints all sit at one point of the link: in a
+    singular configuration each still turns about that point (for the base: the loaded part
+    turns about it)."""
     loaded = set(support.joints)
     n = 0
     for link in support.links:
-        if link == mech.base:
-            continue
         points = {tuple(sympy.expand(x) for x in j.point_on(link)) for j in mech.joints
                   if j.name in loaded and link in j.links}
         n += len(points) == 1

@@ -325,10 +325,11 @@ def test_check_without_values_is_refused():
 
 @pytest.fixture(scope="module")
 def big(tmp_path_factory):
-    """Six four-bar loops chained (13 mobile links, 19 joints, μ = 1): the full analysis
-    takes about ten seconds, far more than the budgets below."""
-    path = tmp_path_factory.mktemp("big") / "chained6.yaml"
-    path.write_text(S.chained_fourbars(6))
+    """Eight four-bar loops chained (17 mobile links, 25 joints, μ = 1): the full analysis
+    takes about four seconds (36 + 28 conditions; six loops, the old size, now take under
+    two), more than the budgets below."""
+    path = tmp_path_factory.mktemp("big") / "chained8.yaml"
+    path.write_text(S.chained_fourbars(8))
     return str(path)
 
 
