@@ -79,7 +79,7 @@ def test_seven_r_off_axis_honours_the_deadline():
     mech = load_mechanism_text("name: 7R\nlinks: [b0, b1, b2, b3, b4, b5, b6]\nbase: b0\n"
                                "joints:\n" + joints + "\n")
     with pytest.raises(PartialAnalysis) as e:
-        analyse(mech, deadline=Deadline(0.05))
+        analyse(mech, deadline=Deadline(1e-9))  # already out of time: the first check
     assert not e.value.analysis.complete
     # With time, every sign choice is a non-zero number: no singular design.
     a = analyse(mech)
