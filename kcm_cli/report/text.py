@@ -421,6 +421,8 @@ def condition(c, parameters: Sequence[str] = ()):
         rows.append(("system", [system_summary(c.system) + ":"]
                      + [f"{expr(e)} = 0" for e in c.system.equations]
                      + ([f"({c.system.reason})"] if c.system.reason else []), ""))
+    if c.regions:
+        rows.append(("region", [f"{show(r.branch)} = 0: {r.text()}" for r in c.regions], ""))
     if c.dropped:
         rows.append(("dropped", [f"{show(f)}: {r}" for f, r in c.dropped], ""))
     return Record(f"{c.id}   corank {c.corank}", rows + _tail(c, parameters))

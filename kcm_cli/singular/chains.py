@@ -64,9 +64,11 @@ def _strut(mech: Mechanism, c: Chain, frames: Frames) -> Optional[_Strut]:
                   StraightChain(c.joints, (first.name, last.name), SignedSum(tuple(lengths))))
 
 
-def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose):
+def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose,
+             pins: Sequence[Tuple[Chain, sympy.Matrix, Tuple[sympy.Symbol, sympy.Symbol]]] = ()):
     """Force and moment sums on every branching link under the struts' forces
-    μ_e (C_end − C_start): three linear forms in the μ per link."""
+    μ_e (C_end − C_start) and the pins' forces f (any direction, through the pin's centre):
+    three linear forms in the μ and f per link."""
     balance = []
     for l in branch:
         fx = fy = m = sympy.Integer(0)
@@ -78,6 +80,12 @@ def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose):
                     fx += sgn * mu * w[0]
                     fy += sgn * mu * w[1]
                     m += sgn * mu * cross(point - a, w)
+        for c, point, (px, py) in pins:
+            for end, sgn in ((c.ends[0], 1), (c.ends[1], -1)):
+                if end == l:
+                    fx += sgn * px
+                    fy += sgn * py
+                    m += sgn * cross(point - a, (px, py))
         balance.extend([fx, fy, m])
     return balance
 
@@ -88,19 +96,36 @@ def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Option
     ends in a P joint or carries no arm (the general system is used instead)."""
     frames = Frames(mech, pose)
     struts: List[_Strut] = []
+    pins = []
+    pin_eqs: List[sympy.Expr] = []
     branch: List[str] = []
     for c in chains:
-        s = _strut(mech, c, frames)
-        if s is None:
-            return None
-        struts.append(s)
+        j = mech.joint(c.joints[0])
+        if len(c.joints) == 1 and is_centre(j):
+            # A single R joint between two nodes: a pin, its force any through its centre;
+            # its constraint equations hold.
+            f = tuple(sympy.Symbol(f"f_{j.name}_{k}", real=True) for k in "xy")
+            point = frames.place(c.ends[0], j.point_on(c.ends[0]))
+            other = frames.place(c.ends[1], j.point_on(c.ends[1]))
+            pins.append((c, point, f))
+            pin_eqs += [trig_normal(e) for e in point - other if trig_normal(e) != 0]
+        else:
+            s = _strut(mech, c, frames)
+            if s is None:
+                return None
+            struts.append(s)
         branch += [l for l in c.ends if l != mech.base and l not in branch]
-    eqs = [s.equation for s in struts]
+    if not struts:
+        return None
+    eqs = [s.equation for s in struts] + pin_eqs
     relations: List[PoseRelation] = [s.relation for s in struts]
     unknowns: List[sympy.Symbol] = [u for l in branch for u in pose.of_link(l)]
     mus = [sympy.Symbol(f"mu_{i}", real=True) for i in range(len(struts))]
-    balance = _balance(branch, struts, mus, pose)
-    if len(branch) == 1 and len(struts) == 3:
+    balance = _balance(branch, struts, mus, pose, pins)
+    if pins:
+        relations.append(JointsHold(tuple(c.joints[0] for c, _, _ in pins)))
+        unknowns.extend(u for _, _, f in pins for u in f)
+    if len(branch) == 1 and len(struts) == 3 and not pins:
         # Three forces on one link balance iff their lines meet in a point (or are
         # parallel): the 3 × 3 determinant of their coefficients vanishes.
         mat = sympy.Matrix([[sympy.expand(b).coeff(mu) for mu in mus] for b in balance])
@@ -110,9 +135,13 @@ def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Option
         eqs.extend(trig_normal(b.subs(mus[0], 1)) for b in balance)
         unknowns.extend(mus[1:])
         relations.append(ForcesBalance(tuple(mus[1:])))
-    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations),
-                       "eliminating the branching links' poses needs the discriminant of a "
-                       "forward-kinematics system (degree 6 for a 3-RPR platform): left implicit")
+    reason = ("eliminating the branching links' poses needs the discriminant of a "
+              "forward-kinematics system (degree 6 for a 3-RPR platform): left implicit"
+              if not pins else
+              f"{len(branch)} branching links held by straight chains and pins: their poses "
+              "are not eliminated (left implicit, "
+              f"{len(unknowns)} unknowns)")
+    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations), reason)
 
 
 def raw_system(mech: Mechanism, kcm: KCM, joints: Sequence[str], links: Sequence[str],
@@ -134,3 +163,79 @@ def raw_system(mech: Mechanism, kcm: KCM, joints: Sequence[str], links: Sequence
     return ChainSystem(tuple(eqs), tuple(unknowns) + tuple(lam),
                        (JointsHold(held_joints), StressBalances(tuple(lam))),
                        "general self-stress system: no closed form for this support")
+
+
+@dataclass(frozen=True)
+class PinnedForm:
+    """The closed form of a support whose one branching link B turns about a pin on the base
+    and is held by two straight chains to the base (Watt II's rocker and its two dyads).
+
+    With c = cos θ_B, s = sin θ_B, each chain i's straightness |A_i − C_i(θ)|² = s_i² is
+    linear in (c, s): K_i + α_i c + β_i s = 0; eliminating θ (c² + s² = 1, the resultant of
+    the two lines and the circle) gives `poly` = N_c² + N_s² − D² = 0 in the design and the
+    chain lengths `lets` (s_i = their arms with any signs); `factors` are its sign choices
+    multiplied out. The pin takes any force, so B balances for any pose: no further
+    equation (the two chains' moments about the pin fix the ratio of their forces)."""
+
+    poly: sympy.Expr
+    lets: Tuple[Tuple[sympy.Symbol, SignedSum], ...]
+    factors: Tuple[sympy.Expr, ...]
+    relations: Tuple[PoseRelation, ...]
+    branch: str
+    pin: str
+
+
+def pinned_form(mech: Mechanism, chains: Sequence[Chain], pose: Pose,
+                deadline=None) -> Optional[PinnedForm]:
+    """`PinnedForm` when the support is one branching link, one R pin to the base and two
+    struts to the base; else None."""
+    pins = [c for c in chains if len(c.joints) == 1]
+    struts_c = [c for c in chains if len(c.joints) >= 2]
+    if len(pins) != 1 or len(struts_c) != 2:
+        return None
+    pin = mech.joint(pins[0].joints[0])
+    if not is_centre(pin) or mech.base not in pin.links:
+        return None
+    b = pin.other(mech.base)
+    frames = Frames(mech, pose)
+    struts = []
+    for c in struts_c:
+        if set(c.ends) != {b, mech.base}:
+            return None
+        s = _strut(mech, c, frames)
+        if s is None:
+            return None
+        struts.append(s)
+    q_pin, a_pin = pin.point_on(b), pin.point_on(mech.base)
+    lines, lets = [], []
+    for i, s in enumerate(struts, 1):
+        first, last = mech.joint(s.chain.joints[0]), mech.joint(s.chain.joints[-1])
+        jb, ja = (first, last) if s.chain.ends[0] == b else (last, first)
+        p, anchor = jb.point_on(b), ja.point_on(mech.base)
+        w = (sympy.expand(p[0] - q_pin[0]), sympy.expand(p[1] - q_pin[1]))
+        d = (sympy.expand(a_pin[0] - anchor[0]), sympy.expand(a_pin[1] - anchor[1]))
+        si = sympy.Symbol(f"s{i}", positive=True)
+        k = trig_normal(d[0] ** 2 + d[1] ** 2 + w[0] ** 2 + w[1] ** 2) - si ** 2
+        alpha = sympy.expand(2 * (d[0] * w[0] + d[1] * w[1]))
+        beta = sympy.expand(2 * (d[1] * w[0] - d[0] * w[1]))
+        lines.append((k, alpha, beta))
+        lets.append((si, s.relation.length))
+    (k1, a1, b1), (k2, a2, b2) = lines
+    det = a1 * b2 - a2 * b1
+    nc = k2 * b1 - k1 * b2
+    ns = a2 * k1 - a1 * k2
+    poly = trig_normal(nc ** 2 + ns ** 2 - det ** 2)
+    if poly == 0:
+        return None
+    content, prim = sympy.factor_terms(poly).as_coeff_Mul()
+    poly = sympy.expand(prim) if content.is_number else poly
+    families = [sign_family(list(s.relation.length.terms)) for s in struts]
+    factors = []
+    for f1 in families[0]:
+        for f2 in families[1]:
+            if deadline is not None:
+                deadline.check("the closed form of a pinned branching link")
+            # poly is already trigonometric-normal and the lengths bring no sines: expand.
+            factors.append(sympy.expand(poly.subs({lets[0][0]: f1, lets[1][0]: f2})))
+    relations = tuple(s.relation for s in struts)
+    return PinnedForm(poly, tuple(lets), tuple(factors), relations, b, pin.name)
