@@ -259,7 +259,7 @@ def _nearest_design(problem: SystemProblem, space: Space, starts: Sequence[np.nd
         with np.errstate(all="ignore"):
             sol = minimize(lambda w: float((w[:n] - xi0) @ (w[:n] - xi0)), s,
                            jac=lambda w: np.concatenate([2 * (w[:n] - xi0), np.zeros(m)]),
-                           method="SLSQP", bounds=bounds,
+                           method="SLSQP", bounds=bounds or None,
                            constraints=[{"type": "eq", "fun": problem.res,
                                          "jac": problem.jac}],
                            options={"maxiter": 150, "ftol": 1e-16})

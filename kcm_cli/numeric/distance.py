@@ -326,7 +326,7 @@ def _slsqp(sc: Scaled, start: np.ndarray) -> Optional[np.ndarray]:
     with np.errstate(all="ignore"):
         sol = minimize(lambda z: float((z - xi0) @ (z - xi0)), start,
                        jac=lambda z: 2 * (z - xi0), method="SLSQP", constraints=cons,
-                       bounds=sc.space.bounds, options={"maxiter": 200, "ftol": 1e-16})
+                       bounds=sc.space.bounds or None, options={"maxiter": 200, "ftol": 1e-16})
     return project(sc, sol.x, maxit=20)
 
 
