@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Union
 
 from kcm_cli.io.model import Mechanism, MechanismError
-from kcm_cli.io.reader import IDENTIFIER, NodeReader
+from kcm_cli.io.reader import IDENTIFIER, NodeReader, printable
 from kcm_cli.io.sections import (JOINT_KEYS, JOINT_TYPES, LINK_KEYS, MAX_JOINTS, MAX_LINKS,
                                  PARAMETER_KEYS, REQUIRED_TOP_KEYS, RESERVED_NAMES,
                                  RESERVED_PREFIXES, TOP_KEYS, Sections)
@@ -107,7 +107,8 @@ def load_mechanism_text(text: Union[str, bytes], filename: str = "<string>") -> 
     root, refusal = compose(text)
     if refusal is not None:
         reader.add(refusal[0], "$", refusal[1])
-    mechanism = Sections(reader).mechanism(root, Path(filename).stem) if root is not None else None
+    stem = printable(Path(filename).stem)  # the default name: a file name may be any bytes
+    mechanism = Sections(reader).mechanism(root, stem) if root is not None else None
     if reader.problems or mechanism is None:
         raise MechanismError(reader.sorted_problems())
     return mechanism
@@ -119,7 +120,7 @@ def format_problems(err: MechanismError) -> str:
 
 
 def _fail(filename: str, message: str, line: int = 1, col: int = 1):
-    raise MechanismError([f"{filename}:{line}:{col}: $: {message}"])
+    raise MechanismError([printable(f"{filename}:{line}:{col}: $: {message}")])
 
 
 def _decode(data: bytes, filename: str) -> str:

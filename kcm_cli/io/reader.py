@@ -26,7 +26,25 @@ MAX_EXPRESSION_CHARS = 10_000
 
 IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
+MAX_TEXT = 10_000  # characters of a name or description
+
 Problem = Tuple[int, int, int, str]  # line, column, order found, the text
+
+
+def escape_char(c: str) -> str:
+    """One character as an escape a terminal shows literally: ``\\x1b``, ``\\ud800``."""
+    n = ord(c)
+    if 0xDC80 <= n <= 0xDCFF:  # a byte that was not UTF-8 (surrogateescape): the byte
+        return f"\\x{n - 0xDC00:02x}"
+    return f"\\x{n:02x}" if n < 0x100 else f"\\u{n:04x}" if n < 0x10000 else f"\\U{n:08x}"
+
+
+def printable(text: str) -> str:
+    """`text` with every unprintable character escaped (`escape_char`): safe to echo on a
+    terminal, in a file, or through a strict UTF-8 encoder."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == " " else escape_char(c) for c in text)
 
 
 def join(path: str, key: str) -> str:
@@ -62,7 +80,7 @@ class NodeReader:
         line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
         # One line each, whatever the file holds (CLI and CI read them line by line).
         path, message = " ".join((path or "$").split()), " ".join(message.split())
-        text = f"{self.filename}:{line}:{col}: {path}: {message}"
+        text = printable(f"{self.filename}:{line}:{col}: {path}: {message}")
         self.problems.append((line, col, len(self.problems), text))
 
     def sorted_problems(self) -> List[str]:
@@ -126,6 +144,25 @@ class NodeReader:
             self.expected(node, path, "a string")
             return None
         return node.value
+
+    def text(self, node: Node, path: str, multiline: bool = False) -> Optional[str]:
+        """A string that kcm echoes (a name, a description): printable characters only, so
+        nothing from the file can drive a terminal (escape sequences), break an SVG or
+        HTML page (control characters) or an encoder (lone surrogates). Line breaks and
+        tabs are allowed where `multiline`; at most MAX_TEXT characters."""
+        value = self.string(node, path)
+        if value is None:
+            return None
+        allowed = "\n\t" if multiline else ""
+        bad = next((c for c in value if not (c.isprintable() or c in allowed)), None)
+        if bad is not None:
+            self.add(node, path, f"unprintable character {escape_char(bad)} "
+                                 f"(control, format or surrogate characters are refused)")
+            return None
+        if len(value) > MAX_TEXT:
+            self.add(node, path, f"longer than {MAX_TEXT} characters")
+            return None
+        return value
 
     def boolean(self, node: Node, path: str) -> Optional[bool]:
         if kind(node) != "bool":

@@ -34,9 +34,39 @@ JOINT_KEYS = _KEYS.joint
 JOINT_TYPES = _KEYS.joint_types
 
 # Names that would clash with the expression grammar, sympy's reading of the JSON output
-# (docs/json.md) or the pose and multiplier symbols the compiler creates.
-RESERVED_NAMES = frozenset({"pi", "sin", "cos", "tan", "sqrt", "E", "I", "oo", "zoo", "nan"})
-RESERVED_PREFIXES = ("theta_", "x_", "y_", "eps_", "lambda_")
+# (docs/json.md: `sympify(s, locals=names)` builds numbers with `Integer`, `Float`,
+# `Rational` and prints `Abs`, `atan2`, ...), the names the generated numeric code calls
+# (sympy's `lambdify` to numpy writes bare `array`, `sin`, `arctan2`, ... and takes the
+# parameters as local variables of the same names), or the symbols kcm creates itself
+# (poses theta_/x_/y_, multipliers lambda_/mu_/eps_, the cross-check's c_/s_, and
+# anything that starts with `_`). tests/io/test_names.py finds every clash by trying.
+GRAMMAR_NAMES = frozenset({"pi", "sin", "cos", "tan", "sqrt", "E", "I", "oo", "zoo", "nan"})
+SYMPY_NAMES = frozenset({
+    "Integer", "Float", "Rational", "Symbol", "Dummy", "Function", "Lambda", "Abs", "sign",
+    "atan2", "asin", "acos", "atan", "exp", "log", "Piecewise", "Max", "Min", "Matrix",
+    "ImmutableMatrix", "Add", "Mul", "Pow", "S", "N", "Q", "O", "re", "im", "Eq", "Ne",
+    "true", "false", "Tuple", "sympify"})
+NUMPY_NAMES = frozenset({
+    "array", "numpy", "np", "abs", "arctan2", "arcsin", "arccos", "arctan", "select",
+    "where", "less", "greater", "equal", "logical_and", "logical_or", "logical_not",
+    "amax", "amin", "maximum", "minimum", "hypot", "power", "float64", "inf", "real",
+    "imag", "conjugate", "floor", "ceil", "mod", "isnan", "isinf", "builtins", "range",
+    "float", "int", "complex", "sum", "min", "max", "pow", "round", "len", "math",
+    "mpmath", "scipy"})
+RESERVED_NAMES = GRAMMAR_NAMES | SYMPY_NAMES | NUMPY_NAMES
+RESERVED_PREFIXES = ("theta_", "x_", "y_", "eps_", "lambda_", "mu_", "c_", "s_", "_")
+
+
+def _why_reserved(name: str) -> str:
+    """What a reserved name would clash with (a few words, after the refusal)."""
+    if name in GRAMMAR_NAMES or keyword.iskeyword(name):
+        return ""
+    if name in SYMPY_NAMES:
+        return " (it would not read back from the JSON output)"
+    if name in NUMPY_NAMES:
+        return " (it would shadow a name of the generated numeric code)"
+    return " (kcm's own symbols start with " + next(
+        p for p in RESERVED_PREFIXES if name.startswith(p)) + ")"
 
 
 @dataclass
@@ -59,10 +89,10 @@ class Sections:
             return None
         for key in REQUIRED_TOP_KEYS:
             r.require(top, key, root, "")
-        name = r.string(top["name"][1], "name") if "name" in top else default_name
+        name = r.text(top["name"][1], "name") if "name" in top else default_name
         description = ""
         if "description" in top:
-            description = r.string(top["description"][1], "description") or ""
+            description = r.text(top["description"][1], "description", multiline=True) or ""
         parameters = self.parameters(top["parameters"][1]) if "parameters" in top else []
         symbols = {p.name: p.symbol for p in parameters}
         links = self.links(top["links"][1]) if "links" in top else None
@@ -107,7 +137,7 @@ class Sections:
             path = join("parameters", name)
             if name in RESERVED_NAMES or name.startswith(RESERVED_PREFIXES) \
                     or keyword.iskeyword(name):
-                r.add(key, path, f"reserved name {name!r}")
+                r.add(key, path, f"reserved name {name!r}{_why_reserved(name)}")
                 continue
             result.append(self.parameter(name, key, value, path))
         return result
@@ -171,8 +201,8 @@ class Sections:
                     continue
                 name_node = r.require(fields, "name", item, path)
                 if "description" in fields:
-                    description = r.string(fields["description"][1],
-                                           join(path, "description")) or ""
+                    description = r.text(fields["description"][1],
+                                         join(path, "description"), multiline=True) or ""
                 name = r.name(name_node, join(path, "name")) if name_node else None
             else:
                 name_node = item

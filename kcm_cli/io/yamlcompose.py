@@ -37,10 +37,11 @@ _CONSTRUCTOR = yaml.constructor.SafeConstructor()  # scalars only: it never buil
 class _Refused(Exception):
     """Raised while composing when the input exceeds a limit: stops the parse at once."""
 
-    def __init__(self, mark, message: str):
+    def __init__(self, mark, message: str, prefix: str = "refused"):
         super().__init__(message)
         self.mark = mark
         self.message = message
+        self.prefix = prefix
 
 
 class _BoundedLoader(yaml.SafeLoader):
@@ -78,6 +79,7 @@ class _BoundedLoader(yaml.SafeLoader):
             raise _Refused(event.start_mark, f"nested deeper than {MAX_DEPTH} levels")
         node = super().compose_node(parent, index)
         self._depth -= 1
+        _check_tag(node)
         size = 1
         if isinstance(node, SequenceNode):
             size += sum(self._sizes[id(child)] for child in node.value)
@@ -90,6 +92,56 @@ class _BoundedLoader(yaml.SafeLoader):
         return node
 
 
+_BAD_TAG = "bad YAML tag"
+_SCALAR_TAGS = frozenset(_TAG + t for t in ("str", "int", "float", "bool", "null",
+                                             "timestamp", "binary", "merge"))
+_SEQ_TAGS = frozenset({_SEQ, _TAG + "omap", _TAG + "pairs"})
+_MAP_TAGS = frozenset({_MAP, _TAG + "set"})
+_CONSTRUCT = {"int": "construct_yaml_int", "float": "construct_yaml_float",
+              "bool": "construct_yaml_bool", "null": "construct_yaml_null",
+              "timestamp": "construct_yaml_timestamp", "binary": "construct_yaml_binary"}
+
+
+def _check_tag(node: Node) -> None:
+    """A node whose YAML tag does not fit it is refused where it is written.
+
+    A standard tag must suit the node's shape (``!!map xy``, a scalar tagged as a mapping,
+    is refused), and an explicitly tagged scalar must be what its tag says by YAML's own
+    rules (``!!int "abc"``, ``!!float "."``, ``!!bool maybe`` are refused), so that no
+    reader later meets a value its tag cannot construct. Unknown tags (``!python/...``)
+    are left to the reader, which names them in its message.
+    """
+    tag = node.tag
+    if tag not in KNOWN_TAGS:
+        return
+    name = short_tag(tag)
+    if isinstance(node, ScalarNode):
+        if tag in _SEQ_TAGS or tag in _MAP_TAGS:
+            raise _Refused(node.start_mark, f"tag '{name}' on a scalar", _BAD_TAG)
+        method = _CONSTRUCT.get(tag[len(_TAG):])
+        if method is None:
+            return
+        if len(node.value) > 64 and method in ("construct_yaml_int", "construct_yaml_float"):
+            return  # the reader refuses long numbers itself, before converting them
+        try:
+            getattr(_CONSTRUCTOR, method)(node)
+        except Exception:  # noqa: BLE001 - PyYAML raises what the conversion raises
+            raise _Refused(node.start_mark, f"'{_shown(node.value)}' is not a valid "
+                                            f"'{name}' value", _BAD_TAG) from None
+    elif isinstance(node, SequenceNode):
+        if tag not in _SEQ_TAGS:
+            raise _Refused(node.start_mark, f"tag '{name}' on a list", _BAD_TAG)
+    elif isinstance(node, MappingNode):
+        if tag not in _MAP_TAGS:
+            raise _Refused(node.start_mark, f"tag '{name}' on a mapping", _BAD_TAG)
+
+
+def _shown(text: str) -> str:
+    """A scalar's text for a message: one line, printable, at most 40 characters."""
+    text = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" for c in " ".join(text.split()))
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
 def compose(text: str) -> Tuple[Optional[Node], Optional[Refusal]]:
     """The root node of `text` and None, or None and (where, why) there is no root:
     ``refused: ...`` past a limit, ``not valid YAML: ...``, or ``empty file``."""
@@ -98,7 +150,7 @@ def compose(text: str) -> Tuple[Optional[Node], Optional[Refusal]]:
         loader = _BoundedLoader(text)
         root = loader.get_single_node()
     except _Refused as err:
-        return None, (err.mark, f"refused: {err.message}")
+        return None, (err.mark, f"{err.prefix}: {err.message}")
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         what = err.problem or err.context or "unreadable"

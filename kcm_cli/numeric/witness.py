@@ -153,7 +153,10 @@ def solve_singular(nk: NumericKCM, mech: Mechanism, stress_rows: Sequence[Sequen
                 v = U[rows, -1] if np.linalg.norm(U[rows, -1]) > 1e-3 else rng.normal(size=len(rows))
                 parts.append(v / np.linalg.norm(v))
             x0 = np.concatenate(parts)
-            method = "lm" if ss.m >= len(x0) else "trf"
+            # MINPACK's "lm" on the two-stress system of a corank-2 component gave other
+            # points from the same start, bit for bit the same residuals and Jacobians,
+            # in 1 run of 3-8 (issue 12: 3rpr.yaml, 3rrr.yaml); "trf" is reproducible.
+            method = "lm" if ss.m >= len(x0) and len(ss.rows) == 1 else "trf"
             sol = least_squares(ss.residual, x0, jac=ss.jacobian, method=method,
                                 xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=300)
             x, err = newton(ss, sol.x)
