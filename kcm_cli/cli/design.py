@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import click
 
-from kcm_cli.cli.options import (Exit, Status, design_or_exit, fail, load_or_exit,
+from kcm_cli.cli.options import (SEED, Exit, FiniteFloatRange, Status, design_or_exit, fail, load_or_exit,
                                  mechanism_argument, pose_values, set_option, status,
                                  text_or_json_option, timeout_option)
 
@@ -44,7 +44,7 @@ def analysis_of(mech, deadline, witness: bool, share: float = 1.0, kcm=None):
 @click.command("check", short_help="Check a design: regular? margin to the nearest singular design.")
 @mechanism_argument
 @set_option()
-@click.option("--min-margin", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
+@click.option("--min-margin", type=FiniteFloatRange(min=0.0), default=0.0, show_default=True,
               metavar="M", help="Fail (status 1) when the nearest singular design is closer "
                                 "than M, in the parameters' own units.")
 @text_or_json_option
@@ -81,7 +81,7 @@ def check(file, overrides, min_margin, fmt, deadline):
 @set_option()
 @click.option("--starts", type=click.IntRange(1, 100000), default=64, show_default=True,
               help="Seeded random starts for Newton.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Random seed.")
 @text_or_json_option
 @timeout_option
 def assemble(file, inputs, overrides, starts, seed, fmt, deadline):

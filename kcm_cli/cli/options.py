@@ -9,6 +9,7 @@ Exit statuses (docs/commands.md): 0 success, 1 a failed check, 2 bad input or us
 from __future__ import annotations
 
 import enum
+import math
 import re
 import sys
 from contextlib import contextmanager
@@ -70,6 +71,23 @@ def status(message: str, quiet: bool = False):
 # ------------------------------------------------------------------- option decorators
 
 
+class FiniteFloatRange(click.FloatRange):
+    """A float range that also refuses NaN and infinities (click's comparisons let NaN
+    through every bound: `--timeout nan` would be no budget at all)."""
+
+    name = "float"
+
+    def convert(self, value, param, ctx):
+        number = super().convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
+
+# Seeds of numpy's generators: non-negative, below 2**63 (a negative seed is an error there).
+SEED = click.IntRange(0, 2 ** 63 - 1)
+
+
 def format_option(f):
     return click.option("--format", "fmt", type=click.Choice(FORMATS), default="text",
                         show_default=True, help="Output format.")(f)
@@ -89,7 +107,7 @@ def _start_deadline(ctx, param, seconds):
 def timeout_option(f):
     """``--timeout SECONDS``, handed to the command as its `deadline`: the one budget of
     the whole command, started when the command line is parsed."""
-    return click.option("--timeout", "deadline", type=click.FloatRange(min=0.1),
+    return click.option("--timeout", "deadline", type=FiniteFloatRange(min=0.1),
                         default=300.0, show_default=True, metavar="SECONDS",
                         callback=_start_deadline,
                         help="Time budget for the whole command; exit status 3, with what was finished, when it runs out.")(f)

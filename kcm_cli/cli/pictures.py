@@ -9,7 +9,7 @@ from __future__ import annotations
 import click
 
 from kcm_cli.cli.design import analysis_of
-from kcm_cli.cli.options import (Exit, Status, design_or_exit, fail, guarded, load_or_exit,
+from kcm_cli.cli.options import (Exit, FiniteFloatRange, Status, design_or_exit, fail, guarded, load_or_exit,
                                  mechanism_argument, output_option, parse_size, parse_sweep,
                                  picture_path, pose_values, resolve_or_exit, set_option,
                                  size_option, text_or_json_option, timeout_option)
@@ -78,7 +78,7 @@ def draw(file, output, witness, pose, mode, overrides, size, deadline):
                    "number of components of each.")
 @set_option()
 @size_option
-@click.option("--step", type=click.FloatRange(1e-4, 0.5), default=0.05, show_default=True,
+@click.option("--step", type=FiniteFloatRange(1e-4, 0.5), default=0.05, show_default=True,
               help="Continuation step (scaled units: radians, lengths / median length); "
                    "components closer than about one step count as one.")
 @text_or_json_option

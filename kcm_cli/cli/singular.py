@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import click
 
-from kcm_cli.cli.options import (Exit, Status, format_option, load_or_exit, mechanism_argument,
+from kcm_cli.cli.options import (SEED, Exit, Status, format_option, load_or_exit, mechanism_argument,
                                  status, timeout_option)
 
 
@@ -43,7 +43,7 @@ def _options(f):
     f = click.option("--crosscheck", is_flag=True,
                      help="Also eliminate the pose parameters by a Gröbner basis of the reduced "
                           "system (small mechanisms; at most 60 s) and compare.")(f)
-    f = click.option("--seed", type=int, default=0, show_default=True,
+    f = click.option("--seed", type=SEED, default=0, show_default=True,
                      help="Seed of the witness search (results are deterministic).")(f)
     f = click.option("--witness/--no-witness", default=False,
                      help="Check every condition numerically: a design on it and a singular "

@@ -10,8 +10,8 @@ it is checked:
 2. every parameter has a value, from the file or an override (else: which have none);
 3. every value keeps the parameter's declared assumptions (``positive``: > 0,
    ``nonzero``: ≠ 0) — the analysis assumed them, so its conditions say nothing outside;
-4. every joint coordinate is a finite real number there, and every slide direction is
-   non-zero (`design_problems`). The loader refuses such coordinates at the file's own
+4. every joint coordinate is a finite real number there, at most 1e100 in size, and every
+   slide direction is non-zero (longer than 1e-12; `design_problems`). The loader refuses such coordinates at the file's own
    values; an override can still reach one (1/(l1 − l2) at l1 = l2).
 
 numpy is imported only when a design is checked or turned into a vector, so that importing
@@ -19,8 +19,12 @@ this module costs nothing at start-up.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Dict, Iterator, List, Optional, Sequence, Tuple
+
+MAX_MAGNITUDE = 1e100  # a coordinate beyond it overflows once squared (sections.py)
+ZERO_LENGTH = 1e-12  # a slide direction shorter than this at a design is zero
 
 _COORDS: Dict[int, tuple] = {}  # id(mechanism): (mechanism, items, lambdified coordinates)
 
@@ -199,13 +203,15 @@ def design_problems(mech, delta: Sequence[float]) -> List[str]:
     for (j, what, e, is_dir), v in zip(items, values):
         x = np.asarray(v)
         real = x.dtype.kind in "biuf" or (x.dtype.kind == "c" and np.all(x.imag == 0))
-        fin = bool(np.all(np.isfinite(x)))
+        fin = bool(np.all(np.isfinite(x))) and bool(np.all(np.abs(x) <= MAX_MAGNITUDE))
         used = ", ".join(f"{n} = {d:g}" for n, d in zip(names, delta)
                          if n in {s.name for s in e.free_symbols})
         where = f", {j.where}" if j.where is not None else ""
         if not fin or not real:
             kind = "not finite" if not fin and real and not np.any(np.isnan(x)) else \
                 "not a real number"
+            if real and bool(np.all(np.isfinite(x))):
+                kind = f"too large (|value| > {MAX_MAGNITUDE:g})"
             out.append(f"{what} = {e} is {kind} at {used} (joint {j.name}{where})")
         elif is_dir:
             zero.setdefault(what[:what.rindex("[")], []).append(float(np.real(x)))
@@ -213,7 +219,7 @@ def design_problems(mech, delta: Sequence[float]) -> List[str]:
         for side in range(2 if j.directions else 0):
             key = f"joints[{n}].directions[{side}]"
             comps = zero.get(key)
-            if comps is not None and len(comps) == 2 and comps[0] == 0 and comps[1] == 0:
+            if comps is not None and len(comps) == 2 and math.hypot(*comps) <= ZERO_LENGTH:
                 where = f", {j.where}" if j.where is not None else ""
                 out.append(f"{key}: zero slide direction at this design (joint {j.name}"
                            f"{where})")

@@ -31,6 +31,8 @@ MAX_DIGITS = 30  # digits of an integer literal, and of a decimal's numerator/de
 MAX_EXPONENT = 16  # |exponent| of a power as written, and the largest denominator
 MAX_DEGREE = 64  # |exponent| of any power in the result, after sympy combines powers
 MAX_BITS = 512  # size of an exact number produced while building (about 154 digits)
+MAX_TERMS = 200  # terms of the expression once multiplied out (`expanded_terms`); files
+# of the catalogue and the literature have at most 2
 
 FUNCTIONS = {"sin": sympy.sin, "cos": sympy.cos, "tan": sympy.tan, "sqrt": sympy.sqrt}
 CONSTANTS = {"pi": sympy.pi}
@@ -335,6 +337,50 @@ class _Parser:
             if abs(e) > MAX_DEGREE:
                 raise ExpressionError(f"power too large: degree {abs(e)} "
                                       f"(at most {MAX_DEGREE})", 0)
+        terms = expanded_terms(result)
+        if terms > MAX_TERMS:
+            raise ExpressionError(f"too large once multiplied out: about {_round(terms)} "
+                                  f"terms (at most {MAX_TERMS})", 0)
+
+
+def expanded_terms(expr: sympy.Expr, cap: int = 10 ** 12) -> int:
+    """An upper bound on the number of terms of `expr` multiplied out (sympy's `expand`),
+    found without expanding: a sum adds its terms' counts, a product multiplies them, a
+    power (b)^k of a sum of n terms has at most C(n + k − 1, k). The arguments of sin, cos,
+    sqrt and of negative or fractional powers stay one term here but are bounded too (the
+    largest count anywhere in the tree is returned). Capped at `cap`.
+
+    >>> a, b, c = sympy.symbols("a b c")
+    >>> expanded_terms((a + b + c) ** 2), expanded_terms((a + b) * (a + c) + sin(a + b))
+    (6, 5)
+    """
+    worst = [1]
+
+    def count(e) -> int:
+        if e.is_Atom:
+            n = 1
+        elif e.is_Add:
+            n = min(cap, sum(count(a) for a in e.args))
+        elif e.is_Mul:
+            n = 1
+            for a in e.args:
+                n = min(cap, n * count(a))
+        elif e.is_Pow and e.exp.is_Integer and e.exp > 0:
+            base = count(e.base)
+            n = min(cap, math.comb(base + int(e.exp) - 1, int(e.exp)) if base > 1 else 1)
+        else:  # a function, or a power that expand leaves alone: its inside still counts
+            for a in e.args:
+                count(a)
+            n = 1
+        worst[0] = max(worst[0], n)
+        return n
+
+    count(sympy.sympify(expr))
+    return worst[0]
+
+
+def _round(n: int) -> str:
+    return str(n) if n < 10 ** 6 else f"{n:.1e}"
 
 
 def _exponents(expr: sympy.Expr) -> List[sympy.Rational]:

@@ -15,14 +15,16 @@ from typing import Dict, List, Optional, Tuple, Union
 
 import sympy
 
-from kcm_cli.io.expressions import (ExpressionError, UndeclaredSymbolError, parse_expression,
-                                    parse_number, shorten)
+from kcm_cli.io.expressions import (ExpressionError, UndeclaredSymbolError, expanded_terms,
+                                    parse_expression, parse_number, shorten)
 from kcm_cli.io.model import Where
 from kcm_cli.io.yamlcompose import (KNOWN_TAGS, Node, ScalarNode, is_merge_key, kind,
                                     short_tag, yaml_bool, yaml_float, yaml_int)
 
 # sympy needs up to ~0.3 ms per character of an adversarial expression: bound the total.
 MAX_EXPRESSION_CHARS = 10_000
+# What the later stages multiply out: the terms of every coordinate, summed over uses.
+MAX_EXPRESSION_TERMS = 2_000
 
 IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -72,6 +74,8 @@ class NodeReader:
         self.placed: List[Tuple[Node, str, sympy.Expr]] = []
         self._coordinates: Dict[int, Union[sympy.Expr, str]] = {}  # aliases parse once
         self._expression_chars = 0
+        self._expression_terms = 0
+        self._over_budget = False
 
     # -- problems ------------------------------------------------------------------------
 
@@ -198,17 +202,43 @@ class NodeReader:
     # -- coordinates ---------------------------------------------------------------------
 
     def coordinate(self, node: Node, path: str, symbols) -> Optional[sympy.Expr]:
-        """A number or an expression over the declared parameters (expressions.py)."""
+        """A number or an expression over the declared parameters (expressions.py).
+
+        The budgets count every use: an expression reused through a YAML alias is parsed
+        once but charged its characters and terms each time (what later stages work on
+        is the file with its aliases expanded)."""
+        if kind(node) == "str" and not self._charge(node, path, len(node.value), 0):
+            return None
         if id(node) not in self._coordinates:
             self._coordinates[id(node)] = self._parse_coordinate(node, symbols)
         result = self._coordinates[id(node)]
         if isinstance(result, str):
-            if result:  # "" when over the budget, reported once already
+            if result:
                 self.add(node, path, result)
+            return None
+        if kind(node) == "str" and not self._charge(node, path, 0, expanded_terms(result)):
             return None
         if result.free_symbols:
             self.placed.append((node, path, result))
         return result
+
+    def _charge(self, node: Node, path: str, chars: int, terms: int) -> bool:
+        """Spend `chars` and `terms` of the file's expression budgets; False (reported at
+        the first node over a budget only) when a budget is spent."""
+        if self._over_budget:
+            return False
+        self._expression_chars += chars
+        self._expression_terms += terms
+        if self._expression_chars > MAX_EXPRESSION_CHARS:
+            why = f"the expressions total more than {MAX_EXPRESSION_CHARS} characters"
+        elif self._expression_terms > MAX_EXPRESSION_TERMS:
+            why = (f"the expressions total more than {MAX_EXPRESSION_TERMS} terms once "
+                   "multiplied out")
+        else:
+            return True
+        self._over_budget = True
+        self.add(node, path, f"refused: {why} (YAML aliases counted each time used)")
+        return False
 
     def _parse_coordinate(self, node: Node, symbols) -> Union[sympy.Expr, str]:
         """The coordinate, or the problem with it as text."""
@@ -217,12 +247,6 @@ class NodeReader:
             if k in ("int", "float"):
                 return _exact(node)
             if k == "str":
-                if self._expression_chars > MAX_EXPRESSION_CHARS:
-                    return ""
-                self._expression_chars += len(node.value)
-                if self._expression_chars > MAX_EXPRESSION_CHARS:
-                    return (f"refused: the expressions total more than "
-                            f"{MAX_EXPRESSION_CHARS} characters")
                 return parse_expression(node.value, symbols)
         except UndeclaredSymbolError as err:
             return err.message

@@ -14,7 +14,7 @@ from typing import Dict, List, Optional, Tuple
 
 import sympy
 
-from kcm_cli.io.expressions import shorten
+from kcm_cli.io.expressions import MAX_TERMS, expanded_terms, shorten
 from kcm_cli.io.model import Joint, JointType, Link, Mechanism, Parameter
 from kcm_cli.io.reader import NodeReader, join
 from kcm_cli.io.schema import key_sets
@@ -55,6 +55,29 @@ NUMPY_NAMES = frozenset({
     "mpmath", "scipy"})
 RESERVED_NAMES = GRAMMAR_NAMES | SYMPY_NAMES | NUMPY_NAMES
 RESERVED_PREFIXES = ("theta_", "x_", "y_", "eps_", "lambda_", "mu_", "c_", "s_", "_")
+
+
+# Values beyond this overflow double precision once squared in a Jacobian's singular values.
+MAX_MAGNITUDE = 1e100
+ZERO_DIGITS = 40  # a constant closer to 0 than 10^-40 (at 60 digits) counts as 0
+
+
+def _vanishes(e: sympy.Expr) -> bool:
+    """`e` is 0: provably, or numerically to ZERO_DIGITS digits when sympy cannot decide."""
+    if e.is_zero is not None:
+        return bool(e.is_zero)
+    try:
+        value = sympy.N(e, ZERO_DIGITS + 20)
+        return bool(abs(value) < sympy.Float(10) ** -ZERO_DIGITS)
+    except (TypeError, ValueError, ArithmeticError):
+        return False
+
+
+def _too_large(v: sympy.Expr) -> bool:
+    try:
+        return bool(abs(sympy.N(v, 15)) > MAX_MAGNITUDE)
+    except (TypeError, ValueError, ArithmeticError):
+        return False
 
 
 def _why_reserved(name: str) -> str:
@@ -338,11 +361,23 @@ class Sections:
         directions = r.pair(items["directions"][1], dpath, symbols)
         ok = True
         for i, (x, y) in enumerate(directions or ()):
+            node = items["directions"][1].value[i]
             if x.is_zero and y.is_zero:
-                r.add(items["directions"][1].value[i], f"{dpath}[{i}]", "zero slide direction")
+                r.add(node, f"{dpath}[{i}]", "zero slide direction")
+                ok = False
+            elif not (x.free_symbols or y.free_symbols) and _vanishes(x) and _vanishes(y):
+                # cos(pi/7) - cos(2*pi/7) + cos(3*pi/7) - 1/2: zero, but not provably so
+                # for sympy; its angle would be nan.
+                r.add(node, f"{dpath}[{i}]", f"zero slide direction (numerically: "
+                                             f"|r| < 1e-{ZERO_DIGITS})")
+                ok = False
+            elif expanded_terms(x ** 2 + y ** 2) > MAX_TERMS:
+                # Its length |r| = sqrt(x² + y²) is multiplied out by the kinematics.
+                r.add(node, f"{dpath}[{i}]", f"direction too large once its length is "
+                                             f"multiplied out (more than {MAX_TERMS} terms)")
                 ok = False
             else:
-                self.slides.append((items["directions"][1].value[i], f"{dpath}[{i}]", (x, y)))
+                self.slides.append((node, f"{dpath}[{i}]", (x, y)))
         return directions, ok
 
     # -- the whole -------------------------------------------------------------------------
@@ -370,9 +405,12 @@ class Sections:
                 self.r.add(node, path, f"not finite {where}")
             elif v.has(sympy.I) or v.is_real is False:
                 self.r.add(node, path, f"not real {where}")
+            elif _too_large(v):
+                self.r.add(node, path, f"too large {where}: |value| > {MAX_MAGNITUDE:g} "
+                                       "(its floating-point arithmetic would overflow)")
         for node, path, (x, y) in self.slides:
             v, where = at(sympy.Matrix([x, y]))
-            if v is not None and v[0].is_zero and v[1].is_zero:
+            if v is not None and _vanishes(v[0]) and _vanishes(v[1]):
                 self.r.add(node, path, f"zero slide direction {where}")
 
     def connected(self, base: str) -> None:

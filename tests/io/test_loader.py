@@ -288,7 +288,41 @@ def test_expression_budget():
             + "".join(joint % "+".join(["sin(a)^2"] * 40) for _ in range(40)))
     problems = problems_of(text)
     assert len(problems) == 1
-    assert problems[0].endswith("refused: the expressions total more than 10000 characters")
+    assert problems[0].endswith("refused: the expressions total more than 10000 characters"
+                                " (YAML aliases counted each time used)")
+
+
+def test_expression_budget_counts_aliases_each_time_used():
+    """A 17-character expression reused 1000 times through an alias is 17,000 characters
+    of work for the later stages: over the budget, although the text is short."""
+    head = ("parameters: {a: 1, b: 2}\nlinks: [ground, bar]\nbase: ground\njoints:\n"
+            "  - {type: R, links: [bar, ground], points: [[&e '(a+b)^2*(a-b)^2', 0], [0, 0]]}\n")
+    joint = "  - {type: R, links: [bar, ground], points: [[*e, *e], [*e, *e]]}\n"
+    problems = problems_of(head + joint * 150)
+    assert len(problems) == 1, problems
+    assert "refused: the expressions total more than" in problems[0]
+    assert "aliases counted each time used" in problems[0]
+
+
+def test_expression_terms_budget_counts_aliases():
+    """Each use of an aliased expression charges its terms once multiplied out."""
+    head = ("parameters: {a: 1, b: 2, c: 3}\nlinks: [ground, bar]\nbase: ground\njoints:\n"
+            "  - {type: R, links: [bar, ground], points: [[&e '(a+b+c)^9', 0], [0, 0]]}\n")
+    joint = "  - {type: R, links: [bar, ground], points: [[*e, 0], [0, 0]]}\n"
+    assert len(load_mechanism_text(head + joint * 5).joints) == 6  # 6 × 55 terms
+    problems = problems_of(head + joint * 40)  # 41 × 55 > 2000
+    assert len(problems) == 1 and "2000 terms once multiplied out" in problems[0], problems
+
+
+@pytest.mark.parametrize("text", ["((a+b+c+d+e+f+g+h)^4)^16", "(a+b+c+d+e+f)^16",
+                                  "(cos(a)+sin(b)+cos(c)+sin(d))^10"])
+def test_expansion_bombs_are_refused_before_expanding(text):
+    names = "abcdefgh"
+    doc = ("parameters: {" + ", ".join(f"{n}: 1" for n in names) + "}\n"
+           "links: [ground, bar]\nbase: ground\njoints:\n"
+           f"  - {{type: R, links: [bar, ground], points: [['{text}', 0], [0, 0]]}}\n")
+    problems = problems_of(doc)
+    assert len(problems) == 1 and "too large once multiplied out" in problems[0], problems
 
 
 @pytest.mark.parametrize("path, message", [
