@@ -131,7 +131,7 @@ class Prismatic(JointKind):
         norm = sympy.sqrt(sympy.expand(rv.dot(rv) * ro.dot(ro)))
         return AngleBranch(sympy.expand(sign * rv.dot(w) / norm),
                            sympy.expand(sign * cross(rv, w) / norm),
-                           sympy.simplify(sympy.atan2(cross(rv, ro), rv.dot(ro))))
+                           angle_between(cross(rv, ro), rv.dot(ro)))
 
     def slide_roles(self, joint: Joint, base: str) -> Optional[Tuple[str, str]]:
         """(block link, guide link): the guide is the base when the base takes part, else
@@ -147,3 +147,27 @@ KINDS: Dict[JointType, JointKind] = {k.type: k for k in (Revolute(), Prismatic()
 def kind_of(joint: Joint) -> JointKind:
     """The behaviour of `joint`'s kind."""
     return KINDS[joint.type]
+
+
+# simplify() is exponential in the nesting of functions (sin(sin(...(a)))) and slow on long
+# sums: only small, shallow arguments are simplified; anything else stays as written.
+SIMPLIFY_OPS = 24
+SIMPLIFY_NESTING = 2
+
+
+def angle_between(y: sympy.Expr, x: sympy.Expr) -> sympy.Expr:
+    """atan2(y, x), simplified when y and x are small (atan2(sin b, cos b) → b); as it is
+    otherwise, so that no file can make the reduction run unbounded."""
+    angle = sympy.atan2(y, x)
+    if all(sympy.count_ops(e) <= SIMPLIFY_OPS and _nesting(e) <= SIMPLIFY_NESTING
+           for e in (y, x)):
+        return sympy.simplify(angle)
+    return angle
+
+
+def _nesting(e: sympy.Expr) -> int:
+    """How deeply functions (sin, cos, ...) nest in `e`."""
+    if e.is_Atom:
+        return 0
+    inner = max((_nesting(a) for a in e.args), default=0)
+    return inner + 1 if isinstance(e, sympy.Function) else inner
