@@ -19,6 +19,8 @@ kcm_cli.deadline.OutOfTime: time budget exhausted while working on loop J0-J1
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
 from typing import Callable, Optional
 
@@ -79,6 +81,8 @@ class Deadline:
 
     def check(self, label: str) -> None:
         """Name the step about to start; raise `OutOfTime` if the budget is spent."""
+        global _current
+        _current = label
         if self.progress is not None:
             self.progress(label)
         if self.expired():
@@ -98,3 +102,45 @@ class Deadline:
 def as_deadline(deadline: Optional[Deadline]) -> Deadline:
     """`deadline`, or one that never expires."""
     return deadline if deadline is not None else Deadline()
+
+
+# ---------------------------------------------------------------- the hard stop
+# The checks above are cooperative: a step that never calls `check` (one sympy call on a
+# big expression, a single numeric solve) would run on past the deadline. `arm_hard_stop`
+# makes the deadline binding in the main thread: SIGALRM at the deadline plus GRACE raises
+# `OutOfTime` once, wherever Python is (sympy is pure Python, so it stops there), and the
+# command writes what it finished, undisturbed. The CLI's supervisor process (cli.main)
+# kills what even that cannot stop (C code holding the interpreter, an `except Exception`
+# that swallowed the raise, a slow partial report) at the deadline plus 1.8 s, exit 3.
+
+GRACE = 0.3  # seconds after the deadline: the cooperative checks stop first if they can
+_current = "the current step"  # what the last `check` named
+_armed = {"deadline": None}
+
+
+def _alarm(signum, frame):
+    if _armed["deadline"] is None:
+        return
+    _armed["deadline"] = None  # once: what follows writes the partial result
+    raise OutOfTime(_current, f"time budget exhausted while working on {_current} "
+                              "(stopped at the deadline)")
+
+
+def arm_hard_stop(deadline: "Deadline") -> bool:
+    """Make `deadline` binding (see above); False where signals cannot be used (not the
+    main thread, no SIGALRM, no deadline). `disarm_hard_stop` undoes it."""
+    if deadline.at is None or not hasattr(signal, "setitimer") \
+            or threading.current_thread() is not threading.main_thread():
+        return False
+    signal.signal(signal.SIGALRM, _alarm)
+    _armed["deadline"] = deadline
+    signal.setitimer(signal.ITIMER_REAL, max(0.001, deadline.left() + GRACE))
+    return True
+
+
+def disarm_hard_stop() -> None:
+    """Cancel the hard stop (the command is done, or is writing what it finished)."""
+    _armed["deadline"] = None
+    if threading.current_thread() is threading.main_thread():
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)

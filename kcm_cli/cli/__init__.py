@@ -11,11 +11,27 @@ assemble), `pictures` (draw, cspace, report).
 """
 from __future__ import annotations
 
+import os
+import signal
 import sys
 
-import click
 
-from kcm_cli.cli.options import Exit, Status
+def _interrupted(signum, frame):  # Ctrl-C: one line, status 130, never a traceback
+    try:
+        os.write(2, b"kcm: interrupted\n")
+    except OSError:
+        pass
+    os._exit(130)
+
+
+# As the `kcm` script (or `python -m kcm_cli.cli`, imported by runpy while argv[0] is still
+# "-m"), Ctrl-C is handled from the first import on, before click and the pipeline load.
+if sys.argv and (os.path.basename(sys.argv[0]) == "kcm" or sys.argv[0] == "-m"):
+    signal.signal(signal.SIGINT, _interrupted)
+
+import click  # noqa: E402
+
+from kcm_cli.cli.options import Exit, Status  # noqa: E402
 
 COMMAND_MODULES = ("basic", "design", "pictures", "singular")
 
@@ -39,29 +55,198 @@ def _register():
 
 
 def main(argv=None):
-    """The `kcm` console script: run one command, then exit with its status."""
+    """The `kcm` console script: run one command, then exit with its status.
+
+    Run as the console script (no `argv`), the command runs in a child process that this
+    one kills at its time budget plus 1.8 s (`_supervise`), and Ctrl-C at any moment is
+    one line and status 130."""
+    if argv is None:
+        _on_interrupt_exit()
+        _supervise(sys.argv[1:])
     _register()
     try:
-        code = main_group.main(args=argv, prog_name="kcm", standalone_mode=False)
-    except click.exceptions.Abort:
-        click.echo("kcm: interrupted", err=True)
+        code = _run(argv)
+    finally:
+        from kcm_cli.deadline import disarm_hard_stop
+
+        disarm_hard_stop()
+    _flush_or_exit()
+    sys.exit(code or 0)
+
+
+class _ClosedStdout:
+    """Stands in for a closed stdout (`kcm graph FILE >&-`): writing is the error EBADF,
+    which `_run` reports in one line; a command that writes only files still works."""
+
+    encoding = "utf-8"
+    errors = "strict"
+
+    def write(self, text):
+        import errno
+
+        raise OSError(errno.EBADF, "stdout is closed")
+
+    def flush(self):
+        pass
+
+    def isatty(self):
+        return False
+
+    def fileno(self):
+        import io
+
+        raise io.UnsupportedOperation("stdout is closed")
+
+
+def _run(argv):
+    from kcm_cli.deadline import OutOfTime
+
+    if sys.stdout is None:
+        sys.stdout = _ClosedStdout()
+
+    try:
+        return main_group.main(args=argv, prog_name="kcm", standalone_mode=False)
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        _say("kcm: interrupted")
         sys.exit(130)
     except click.ClickException as e:  # usage errors included
-        click.echo(f"kcm: {e.format_message()}", err=True)
+        _say(f"kcm: {e.format_message()}")
         sys.exit(int(Status.BAD_INPUT))
     except Exit as e:
+        _flush_or_exit()
         sys.exit(e.code)
+    except OutOfTime as e:  # a hard stop (deadline.py) outside any step that keeps partials
+        _flush_or_exit()
+        _say(f"kcm: {e} (--timeout); nothing more could be written")
+        sys.exit(int(Status.OUT_OF_TIME))
+    except OSError as e:
+        if getattr(e, "errno", None) in _OUTPUT_ERRNOS and getattr(e, "filename", None) is None:
+            _output_failed(e)  # stdout closed or full, a broken pipe
+        _internal(e, argv)
     except (MemoryError, RecursionError) as e:
-        click.echo(f"kcm: refused: the input needs more {'memory' if isinstance(e, MemoryError) else 'nesting'}"
-                   " than kcm allows", err=True)
+        _say(f"kcm: refused: the input needs more {'memory' if isinstance(e, MemoryError) else 'nesting'}"
+             " than kcm allows")
         sys.exit(int(Status.BAD_INPUT))
     except Exception as e:  # a bug of kcm's, not the user's: one line, never a traceback
-        where = next((a for a in (argv or sys.argv[1:]) if a.endswith((".yaml", ".yml"))), "")
-        click.echo(f"kcm: internal error{' on ' + where if where else ''}: "
-                   f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''} "
-                   "(please report it)", err=True)
-        sys.exit(int(Status.BAD_INPUT))
-    sys.exit(code or 0)
+        _internal(e, argv)
+
+
+_OUTPUT_ERRNOS = (5, 9, 28, 32)  # EIO, EBADF (closed), ENOSPC (full), EPIPE
+
+
+def _internal(e, argv):
+    from kcm_cli.io.reader import printable
+
+    where = next((a for a in (argv or sys.argv[1:]) if a.endswith((".yaml", ".yml"))), "")
+    text = str(e).splitlines()[0] if str(e) else ""
+    _say(printable(f"kcm: internal error{' on ' + where if where else ''}: "
+                   f"{type(e).__name__}: {text} (please report it)"))
+    sys.exit(int(Status.BAD_INPUT))
+
+
+def _say(line: str) -> None:
+    """One line on stderr, whatever state stderr is in (closed: nothing)."""
+    try:
+        click.echo(line, err=True)
+    except (OSError, ValueError):
+        pass
+
+
+def _flush_or_exit() -> None:
+    """Flush stdout; a closed or full stdout is one line on stderr and status 2."""
+    try:
+        if sys.stdout is not None:
+            sys.stdout.flush()
+    except (OSError, ValueError) as e:
+        _output_failed(e)
+
+
+def _output_failed(err) -> None:
+    import errno as errnos
+
+    code = getattr(err, "errno", None)
+    why = {errnos.ENOSPC: "no space left (stdout is full)", errnos.EPIPE: "broken pipe",
+           errnos.EBADF: "stdout is closed"}.get(code, str(err) or "stdout is not writable")
+    if sys.stdout is None or isinstance(err, ValueError):
+        why = "stdout is closed"
+    _say(f"kcm: cannot write the output: {why}")
+    try:  # nothing more may reach the broken stream at exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+    except OSError:
+        pass
+    os._exit(int(Status.BAD_INPUT))
+
+
+# ---------------------------------------------------------------- the supervisor
+
+HARD_MARGIN = 1.8  # seconds past --timeout at which the supervisor kills the command
+DEFAULT_BUDGET = 300.0  # the --timeout default; commands without --timeout get it too
+
+
+def _budget(args) -> float:
+    """The --timeout of the command line (the default when absent or unreadable: the
+    command itself will refuse a bad value)."""
+    import math
+
+    for i, a in enumerate(args):
+        text = None
+        if a == "--timeout" and i + 1 < len(args):
+            text = args[i + 1]
+        elif a.startswith("--timeout="):
+            text = a.split("=", 1)[1]
+        if text is not None:
+            try:
+                value = float(text)
+            except ValueError:
+                return DEFAULT_BUDGET
+            return value if math.isfinite(value) and value > 0 else DEFAULT_BUDGET
+    return DEFAULT_BUDGET
+
+
+def _supervise(args) -> None:
+    """Fork: the child returns and runs the command; this process waits for it, kills it
+    at its budget plus HARD_MARGIN (exit 3, one line), and leaves with its status.
+
+    Off with KCM_NO_SUPERVISOR=1, or where there is no fork."""
+    import time
+
+    if os.environ.get("KCM_NO_SUPERVISOR") or not hasattr(os, "fork") or \
+            any(a in ("-h", "--help", "--version") for a in args) or not args:
+        return
+    limit = time.monotonic() + _budget(args) + HARD_MARGIN
+    try:
+        pid = os.fork()
+    except OSError:
+        return
+    if pid == 0:
+        return  # the child: run the command
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the child says "interrupted"
+    signal.signal(signal.SIGTERM, lambda *_: os.kill(pid, signal.SIGTERM))
+    try:
+        while True:
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                code = os.waitstatus_to_exitcode(status)
+                os._exit(code if code >= 0 else 128 - code)
+            if time.monotonic() > limit:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                _say(f"kcm: time budget of {_budget(args):g} s exhausted: the command was "
+                     "stopped (--timeout)")
+                os._exit(int(Status.OUT_OF_TIME))
+            time.sleep(0.02)
+    except BaseException:  # noqa: BLE001 - never leave the child behind
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+        os._exit(int(Status.OUT_OF_TIME))
+
+
+def _on_interrupt_exit() -> None:
+    """Ctrl-C from here on: `kcm: interrupted`, status 130, never a traceback."""
+    signal.signal(signal.SIGINT, _interrupted)
 
 
 if __name__ == "__main__":

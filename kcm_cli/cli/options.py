@@ -99,9 +99,11 @@ def text_or_json_option(f):
 
 
 def _start_deadline(ctx, param, seconds):
-    from kcm_cli.deadline import Deadline
+    from kcm_cli.deadline import Deadline, arm_hard_stop
 
-    return Deadline(seconds)
+    deadline = Deadline(seconds)
+    arm_hard_stop(deadline)  # binding even inside one long sympy call (deadline.py)
+    return deadline
 
 
 def timeout_option(f):
@@ -230,6 +232,21 @@ def parse_size(text: str) -> Tuple[int, int]:
         raise click.BadParameter(f"{w}x{h}: each side must be 50 … 8000 pixels",
                                  param_hint="--size")
     return w, h
+
+
+def not_the_input(output: str, file: str) -> str:
+    """`output` unless it is the mechanism file itself (`kcm draw m.svg -o m.svg` would
+    overwrite the file it reads): a usage error then."""
+    import os
+
+    try:
+        same = os.path.exists(output) and os.path.samefile(output, file)
+    except OSError:
+        same = False
+    if same:
+        raise click.BadParameter(f"'{output}' is the input file; choose another output",
+                                 param_hint="-o")
+    return output
 
 
 def picture_path(path: str) -> str:

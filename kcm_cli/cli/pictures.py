@@ -9,7 +9,7 @@ from __future__ import annotations
 import click
 
 from kcm_cli.cli.design import analysis_of
-from kcm_cli.cli.options import (Exit, FiniteFloatRange, Status, design_or_exit, fail, guarded, load_or_exit,
+from kcm_cli.cli.options import (Exit, FiniteFloatRange, Status, not_the_input, design_or_exit, fail, guarded, load_or_exit,
                                  mechanism_argument, output_option, parse_size, parse_sweep,
                                  picture_path, pose_values, resolve_or_exit, set_option,
                                  size_option, text_or_json_option, timeout_option)
@@ -37,7 +37,7 @@ def draw(file, output, witness, pose, mode, overrides, size, deadline):
     from kcm_cli.numeric import scene as scenes
     from kcm_cli.report.figures.mechanism import save_scene
 
-    path = picture_path(output)
+    path = picture_path(not_the_input(output, file))
     wh = parse_size(size)
     mech = load_or_exit(file)
     if witness:
@@ -93,7 +93,7 @@ def cspace(file, output, axes, sweep, overrides, size, step, fmt, deadline):
     from kcm_cli.numeric import cspace as core
     from kcm_cli.report.figures import cspace as figures
 
-    path = picture_path(output)
+    path = picture_path(not_the_input(output, file))
     wh = parse_size(size)
     mech = load_or_exit(file)
     try:
@@ -156,6 +156,7 @@ def report(file, output, overrides, deadline):
     from kcm_cli.kinematics.kcm import compile_kcm
     from kcm_cli.numeric.dossier import build_dossier
 
+    not_the_input(output, file)
     if not output.lower().endswith((".html", ".htm")):
         raise click.BadParameter(f"'{output}': the report is HTML, name it *.html",
                                  param_hint="-o")

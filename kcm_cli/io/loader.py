@@ -14,6 +14,7 @@ at the position of the mapping that lacks it; ``$`` is the whole document.
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 from typing import Union
 
@@ -64,8 +65,7 @@ def load_mechanism(path: Union[str, os.PathLike]) -> Mechanism:
     try:
         if os.stat(filename).st_size > MAX_BYTES:
             _fail(filename, f"file too large (the limit is {MAX_BYTES} bytes)")
-        with open(filename, "rb") as stream:
-            data = stream.read(MAX_BYTES + 1)
+        data = _read(filename)
     except OSError as err:
         _fail(filename, f"cannot read file: {err.strerror or err}")
     return load_mechanism_text(data, filename)
@@ -112,6 +112,28 @@ def load_mechanism_text(text: Union[str, bytes], filename: str = "<string>") -> 
     if reader.problems or mechanism is None:
         raise MechanismError(reader.sorted_problems())
     return mechanism
+
+
+def _read(filename: str) -> bytes:
+    """At most MAX_BYTES + 1 bytes of the file. Opened without blocking: a FIFO that no
+    process writes to reads as empty (an "empty file"), instead of waiting forever; a
+    directory or socket is refused by the system's own error."""
+    fd = os.open(filename, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        if stat.S_ISDIR(os.fstat(fd).st_mode):
+            raise IsADirectoryError(21, "Is a directory")
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)  # a writer that is there is waited for
+        chunks, size = [], 0
+        while size <= MAX_BYTES:
+            chunk = os.read(fd, MAX_BYTES + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
 
 
 def format_problems(err: MechanismError) -> str:
