@@ -114,12 +114,15 @@ def as_deadline(deadline: Optional[Deadline]) -> Deadline:
 # that swallowed the raise, a slow partial report) at the deadline plus 1.8 s, exit 3.
 
 GRACE = 0.3  # seconds after the deadline: the cooperative checks stop first if they can
-_current = "the current step"  # what the last `check` named
-_armed = {"deadline": None}
+_current = "reading the mechanism"  # what the last `check` named
+_armed = {"deadline": None, "held": False, "pending": False}
 
 
 def _alarm(signum, frame):
     if _armed["deadline"] is None:
+        return
+    if _armed["held"]:  # reading the file: finish it (it is bounded), stop right after
+        _armed["pending"] = True
         return
     _armed["deadline"] = None  # once: what follows writes the partial result
     raise OutOfTime(_current, f"time budget exhausted while working on {_current} "
@@ -132,15 +135,30 @@ def arm_hard_stop(deadline: "Deadline") -> bool:
     if deadline.at is None or not hasattr(signal, "setitimer") \
             or threading.current_thread() is not threading.main_thread():
         return False
+    global _current
     signal.signal(signal.SIGALRM, _alarm)
-    _armed["deadline"] = deadline
+    _current = "reading the mechanism"
+    _armed.update(deadline=deadline, held=True, pending=False)
     signal.setitimer(signal.ITIMER_REAL, max(0.001, deadline.left() + GRACE))
     return True
 
 
+def release_hard_stop() -> None:
+    """The file is read: from now on the hard stop may interrupt (if the deadline passed
+    while the file was read, now). Until then a bad file is reported as such (status 2),
+    however loaded the machine, and not as out of time."""
+    global _current
+    _armed["held"] = False
+    _current = "the first step after reading the file"
+    if _armed["pending"] and _armed["deadline"] is not None:
+        _armed["deadline"] = None
+        raise OutOfTime(_current, f"time budget exhausted while working on {_current} "
+                                  "(stopped at the deadline)")
+
+
 def disarm_hard_stop() -> None:
     """Cancel the hard stop (the command is done, or is writing what it finished)."""
-    _armed["deadline"] = None
+    _armed.update(deadline=None, held=False, pending=False)
     if threading.current_thread() is threading.main_thread():
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, signal.SIG_DFL)

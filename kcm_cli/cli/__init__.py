@@ -66,11 +66,23 @@ def main(argv=None):
     _register()
     try:
         code = _run(argv)
+    except SystemExit as e:
+        if argv is not None:
+            raise
+        code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
     finally:
         from kcm_cli.deadline import disarm_hard_stop
 
         disarm_hard_stop()
     _flush_or_exit()
+    if argv is None:
+        # The output is written: leave now. Python's own teardown frees every sympy
+        # object one by one, seconds after a big analysis, past the budget's end.
+        try:
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
+        os._exit(code or 0)
     sys.exit(code or 0)
 
 

@@ -47,12 +47,16 @@ def load_or_exit(path: str):
     from kcm_cli.io.loader import load_mechanism
     from kcm_cli.io.model import MechanismError
 
+    from kcm_cli.deadline import release_hard_stop
+
     try:
-        return load_mechanism(path)
+        mech = load_mechanism(path)
     except MechanismError as err:
         for line in err.problems:
             click.echo(line, err=True)
         raise Exit(Status.BAD_INPUT)
+    release_hard_stop()  # the --timeout binds from here on (deadline.py)
+    return mech
 
 
 @contextmanager

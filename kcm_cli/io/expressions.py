@@ -351,7 +351,7 @@ def expanded_terms(expr: sympy.Expr, cap: int = 10 ** 12) -> int:
     largest count anywhere in the tree is returned). Capped at `cap`.
 
     >>> a, b, c = sympy.symbols("a b c")
-    >>> expanded_terms((a + b + c) ** 2), expanded_terms((a + b) * (a + c) + sin(a + b))
+    >>> expanded_terms((a + b + c) ** 2), expanded_terms((a + b) * (a + c) + sympy.sin(a + b))
     (6, 5)
     """
     worst = [1]

@@ -1,0 +1,7 @@
+# Issue 12: value: !!int "0x", a tagged scalar its tag cannot construct. Property: a
+# located error, no crash.
+parameters: {l: {value: !!int "0x"}}
+links: [ground, bar]
+base: ground
+joints:
+  - {type: R, links: [bar, ground], points: [[l, 0], [0, 0]]}
