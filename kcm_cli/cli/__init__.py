@@ -233,8 +233,14 @@ def _supervise(args) -> None:
         return
     if pid == 0:
         return  # the child: run the command
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the child says "interrupted"
-    signal.signal(signal.SIGTERM, lambda *_: os.kill(pid, signal.SIGTERM))
+    def forward(signum, frame):  # a Ctrl-C reaches both; `kill -INT` this one only
+        try:
+            os.kill(pid, signum)
+        except OSError:
+            pass
+
+    signal.signal(signal.SIGINT, forward)  # the child says "interrupted", exits 130
+    signal.signal(signal.SIGTERM, forward)
     try:
         while True:
             done, status = os.waitpid(pid, os.WNOHANG)

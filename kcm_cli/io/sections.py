@@ -161,7 +161,8 @@ class Sections:
             if name in RESERVED_NAMES or name.startswith(RESERVED_PREFIXES) \
                     or keyword.iskeyword(name):
                 r.add(key, path, f"reserved name {name!r}{_why_reserved(name)}")
-                continue
+                # still declared (the file is refused anyway): its uses are not reported
+                # as undeclared as well
             result.append(self.parameter(name, key, value, path))
         return result
 

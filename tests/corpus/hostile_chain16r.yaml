@@ -1,5 +1,5 @@
-# Issue 12: a plain chain of 16 R joints along x (17 links). Property: --timeout ends it
-# with exit 3, never exit 0 after the budget.
+# Issue 12: a plain chain of 16 R joints along x (17 links). Property: it ends within
+# its --timeout: the answer, or exit 3 (never exit 0 after the budget).
 links: [ground, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12, b13, b14, b15, b16]
 base: ground
 joints:
