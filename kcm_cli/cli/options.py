@@ -79,8 +79,6 @@ class FiniteFloatRange(click.FloatRange):
     """A float range that also refuses NaN and infinities (click's comparisons let NaN
     through every bound: `--timeout nan` would be no budget at all)."""
 
-    name = "float"
-
     def convert(self, value, param, ctx):
         number = super().convert(value, param, ctx)
         if not math.isfinite(number):
@@ -88,8 +86,18 @@ class FiniteFloatRange(click.FloatRange):
         return number
 
 
-# Seeds of numpy's generators: non-negative, below 2**63 (a negative seed is an error there).
-SEED = click.IntRange(0, 2 ** 63 - 1)
+class _Seed(click.types.IntParamType):
+    """A seed of numpy's generators: an integer 0 … 2**63 − 1 (numpy refuses negative
+    seeds, deep inside a command). Shown as INTEGER in the help."""
+
+    def convert(self, value, param, ctx):
+        number = super().convert(value, param, ctx)
+        if not 0 <= number < 2 ** 63:
+            self.fail(f"{number} is not a seed (an integer 0 … 2**63 - 1)", param, ctx)
+        return number
+
+
+SEED = _Seed()
 
 
 def format_option(f):

@@ -139,8 +139,8 @@ def test_the_supervisor_stops_what_cannot_be_interrupted(tmp_path):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["grashof", "@", "--seed", "-1"], "Invalid value for '--seed'"),
-    (["assemble", "@", "--seed", "-1"], "Invalid value for '--seed'"),
+    (["grashof", "@", "--seed", "-1"], "-1 is not a seed"),
+    (["assemble", "@", "--seed", "-1"], "-1 is not a seed"),
     (["check", "@", "--timeout", "nan"], "'nan' is not a finite number"),
     (["grashof", "@", "--timeout", "inf"], "'inf' is not a finite number"),
     (["check", "@", "--min-margin", "nan"], "'nan' is not a finite number"),
