@@ -414,9 +414,9 @@ CORPUS_COMMANDS = {
     "grashof": ["grashof", "--format", "json", "--timeout", TIMEOUT],
     "singular": ["singular", "--timeout", TIMEOUT],
     "check": ["check", "--format", "json", "--timeout", TIMEOUT],
-    "assemble": ["assemble", "--format", "json"],
+    "assemble": ["assemble", "--format", "json", "--timeout", TIMEOUT],
     "draw": ["draw", "-o", "OUT/drawing.svg", "--timeout", TIMEOUT],
-    "cspace": ["cspace", "-o", "OUT/cspace.svg"],
+    "cspace": ["cspace", "-o", "OUT/cspace.svg", "--timeout", TIMEOUT],
     "report": ["report", "-o", "OUT/report.html", "--timeout", TIMEOUT],
 }
 NUMERIC = ("check", "assemble", "draw", "cspace", "report")
