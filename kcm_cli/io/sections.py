@@ -16,7 +16,7 @@ import sympy
 
 from kcm_cli.io.expressions import MAX_TERMS, expanded_terms, shorten
 from kcm_cli.io.model import Joint, JointType, Link, Mechanism, Parameter
-from kcm_cli.io.reader import NodeReader, join
+from kcm_cli.io.reader import NodeReader, join, printable
 from kcm_cli.io.schema import key_sets
 from kcm_cli.io.yamlcompose import Node, ScalarNode, kind
 
@@ -138,7 +138,7 @@ class Sections:
             return None
         return Mechanism(name=name, description=description, parameters=tuple(parameters),
                          links=tuple(links), base=base, joints=tuple(joints),
-                         source=r.filename)
+                         source=printable(r.filename))  # shown, so escaped (not UTF-8?)
 
     # -- parameters ------------------------------------------------------------------------
 

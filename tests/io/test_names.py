@@ -141,6 +141,7 @@ def test_a_file_name_that_is_not_utf8_is_shown_escaped(tmp_path):
                 "  - {type: R, links: [bar, ground], points: [[1, 0], [0, 0]]}\n")
     mech = load_mechanism(os.fsdecode(raw))
     assert mech.name == "m\\xff" and mech.name.isprintable()
+    assert mech.source.endswith("/m\\xff.yaml") and mech.source.isprintable()  # pages, JSON
     with open(raw, "a") as f:
         f.write("bad: 1\n")
     with pytest.raises(MechanismError) as err:
