@@ -81,11 +81,11 @@ class Deadline:
 
     def check(self, label: str) -> None:
         """Name the step about to start; raise `OutOfTime` if the budget is spent."""
-        global _current
-        _current = label
+        expired = self.expired()
+        _noted_check(label, expired)
         if self.progress is not None:
             self.progress(label)
-        if self.expired():
+        if expired:
             raise OutOfTime(label)
 
     def share(self, fraction: float) -> "Deadline":
@@ -107,24 +107,45 @@ def as_deadline(deadline: Optional[Deadline]) -> Deadline:
 # ---------------------------------------------------------------- the hard stop
 # The checks above are cooperative: a step that never calls `check` (one sympy call on a
 # big expression, a single numeric solve) would run on past the deadline. `arm_hard_stop`
-# makes the deadline binding in the main thread: SIGALRM at the deadline plus GRACE raises
-# `OutOfTime` once, wherever Python is (sympy is pure Python, so it stops there), and the
-# command writes what it finished, undisturbed. The CLI's supervisor process (cli.main)
-# kills what even that cannot stop (C code holding the interpreter, an `except Exception`
-# that swallowed the raise, a slow partial report) at the deadline plus 1.8 s, exit 3.
+# makes the deadline binding in the main thread: from GRACE s after the deadline, SIGALRM
+# (every REPEAT s) raises `OutOfTime` wherever Python is (sympy is pure Python, so it stops
+# there) — but only when no step has called `check` for STALL s: a command that still
+# checks stops at its next check, with what it finished, as it always did. An expired
+# `check` turns the alarm off (the command is writing its partial result). At most
+# RAISES raises (one swallowed by some `except Exception` is followed by another). The
+# CLI's supervisor process (cli.main) kills what even that cannot stop (C code holding
+# the interpreter, a slow partial report) at the deadline plus 1.8 s, exit 3.
 
-GRACE = 0.3  # seconds after the deadline: the cooperative checks stop first if they can
+GRACE = 0.3  # seconds after the deadline before the first alarm
+REPEAT = 0.2
+STALL = 0.7  # seconds without a check that count as stuck
+RAISES = 3
 _current = "reading the mechanism"  # what the last `check` named
-_armed = {"deadline": None, "held": False, "pending": False}
+_last_check = 0.0  # time.monotonic() of the last `check`
+_armed = {"active": False, "held": False, "raises": 0}
+
+
+def _noted_check(label: str, expired: bool) -> None:
+    """Called by `Deadline.check`: the step's name and time; an expired check stops the
+    alarm (the command's own handling of OutOfTime is in charge now)."""
+    global _current, _last_check
+    _current = label
+    _last_check = time.monotonic()
+    if expired and _armed["active"]:
+        disarm_hard_stop()
 
 
 def _alarm(signum, frame):
-    if _armed["deadline"] is None:
+    global _last_check
+    if not _armed["active"] or _armed["held"]:
+        return  # reading the file (bounded): the alarm comes back every REPEAT s
+    if time.monotonic() - _last_check < STALL:
+        return  # steps still check the deadline: the next check stops the command
+    if _armed["raises"] >= RAISES:
+        disarm_hard_stop()
         return
-    if _armed["held"]:  # reading the file: finish it (it is bounded), stop right after
-        _armed["pending"] = True
-        return
-    _armed["deadline"] = None  # once: what follows writes the partial result
+    _armed["raises"] += 1
+    _last_check = time.monotonic()  # another STALL before the next raise
     raise OutOfTime(_current, f"time budget exhausted while working on {_current} "
                               "(stopped at the deadline)")
 
@@ -132,33 +153,30 @@ def _alarm(signum, frame):
 def arm_hard_stop(deadline: "Deadline") -> bool:
     """Make `deadline` binding (see above); False where signals cannot be used (not the
     main thread, no SIGALRM, no deadline). `disarm_hard_stop` undoes it."""
+    global _current
     if deadline.at is None or not hasattr(signal, "setitimer") \
             or threading.current_thread() is not threading.main_thread():
         return False
-    global _current
     signal.signal(signal.SIGALRM, _alarm)
     _current = "reading the mechanism"
-    _armed.update(deadline=deadline, held=True, pending=False)
-    signal.setitimer(signal.ITIMER_REAL, max(0.001, deadline.left() + GRACE))
+    _armed.update(active=True, held=True, raises=0)
+    signal.setitimer(signal.ITIMER_REAL, max(0.001, deadline.left() + GRACE), REPEAT)
     return True
 
 
 def release_hard_stop() -> None:
-    """The file is read: from now on the hard stop may interrupt (if the deadline passed
-    while the file was read, now). Until then a bad file is reported as such (status 2),
-    however loaded the machine, and not as out of time."""
-    global _current
+    """The file is read: from now on the hard stop may interrupt (STALL s from now at the
+    earliest). Until then a bad file is reported as such (status 2), however loaded the
+    machine, and not as out of time."""
+    global _current, _last_check
     _armed["held"] = False
     _current = "the first step after reading the file"
-    if _armed["pending"] and _armed["deadline"] is not None:
-        _armed["deadline"] = None
-        raise OutOfTime(_current, f"time budget exhausted while working on {_current} "
-                                  "(stopped at the deadline)")
+    _last_check = time.monotonic()
 
 
 def disarm_hard_stop() -> None:
     """Cancel the hard stop (the command is done, or is writing what it finished)."""
-    _armed.update(deadline=None, held=False, pending=False)
-    if threading.current_thread() is threading.main_thread():
+    _armed.update(active=False, held=False, raises=0)
+    if threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer"):
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, signal.SIG_DFL)
