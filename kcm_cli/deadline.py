@@ -77,12 +77,16 @@ class Deadline:
         return math.inf if self.at is None else self.at - time.monotonic()
 
     def expired(self) -> bool:
-        return self.at is not None and time.monotonic() > self.at
+        """Past the deadline? Asking is a cooperative check too (numeric loops ask this
+        through `Work.stop`): the hard stop leaves a command that asks alone."""
+        out = self.at is not None and time.monotonic() > self.at
+        _noted_poll(out)
+        return out
 
     def check(self, label: str) -> None:
         """Name the step about to start; raise `OutOfTime` if the budget is spent."""
         expired = self.expired()
-        _noted_check(label, expired)
+        _noted_check(label)
         if self.progress is not None:
             self.progress(label)
         if expired:
@@ -109,9 +113,9 @@ def as_deadline(deadline: Optional[Deadline]) -> Deadline:
 # big expression, a single numeric solve) would run on past the deadline. `arm_hard_stop`
 # makes the deadline binding in the main thread: from GRACE s after the deadline, SIGALRM
 # (every REPEAT s) raises `OutOfTime` wherever Python is (sympy is pure Python, so it stops
-# there) — but only when no step has called `check` for STALL s: a command that still
-# checks stops at its next check, with what it finished, as it always did. An expired
-# `check` turns the alarm off (the command is writing its partial result). At most
+# there) — but only when no step has asked the deadline (`check`, `expired`, `Work.stop`)
+# for STALL s: a command that still asks stops at its next check, with what it finished,
+# as it always did. An expired answer turns the alarm off (the command is writing its partial result). At most
 # RAISES raises (one swallowed by some `except Exception` is followed by another). The
 # CLI's supervisor process (cli.main) kills what even that cannot stop (C code holding
 # the interpreter, a slow partial report) at the deadline plus 1.8 s, exit 3.
@@ -125,11 +129,16 @@ _last_check = 0.0  # time.monotonic() of the last `check`
 _armed = {"active": False, "held": False, "raises": 0}
 
 
-def _noted_check(label: str, expired: bool) -> None:
-    """Called by `Deadline.check`: the step's name and time; an expired check stops the
-    alarm (the command's own handling of OutOfTime is in charge now)."""
-    global _current, _last_check
+def _noted_check(label: str) -> None:
+    """Called by `Deadline.check`: the name of the step being worked on."""
+    global _current
     _current = label
+
+
+def _noted_poll(expired: bool) -> None:
+    """Called by `Deadline.expired`: a step asked the deadline now; if it is past, the
+    alarm stops (the command's own handling of the deadline is in charge now)."""
+    global _last_check
     _last_check = time.monotonic()
     if expired and _armed["active"]:
         disarm_hard_stop()
