@@ -122,7 +122,7 @@ def as_deadline(deadline: Optional[Deadline]) -> Deadline:
 
 GRACE = 0.3  # seconds after the deadline before the first alarm
 REPEAT = 0.2
-STALL = 0.7  # seconds without a check that count as stuck
+STALL = 1.2  # seconds without asking the deadline that count as stuck
 RAISES = 3
 _current = "reading the mechanism"  # what the last `check` named
 _last_check = 0.0  # time.monotonic() of the last `check`
