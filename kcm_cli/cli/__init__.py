@@ -192,6 +192,7 @@ def _output_failed(err) -> None:
 
 # ---------------------------------------------------------------- the supervisor
 
+_SUPERVISED = [False]  # set in the supervised child (options arms the hard stop there)
 HARD_MARGIN = 1.8  # seconds past --timeout at which the supervisor kills the command
 DEFAULT_BUDGET = 300.0  # the --timeout default; commands without --timeout get it too
 
@@ -232,7 +233,8 @@ def _supervise(args) -> None:
     except OSError:
         return
     if pid == 0:
-        return  # the child: run the command
+        _SUPERVISED[0] = True  # the child: run the command, its --timeout binding
+        return
     def forward(signum, frame):  # a Ctrl-C reaches both; `kill -INT` this one only
         try:
             os.kill(pid, signum)

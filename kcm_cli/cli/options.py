@@ -114,7 +114,13 @@ def _start_deadline(ctx, param, seconds):
     from kcm_cli.deadline import Deadline, arm_hard_stop
 
     deadline = Deadline(seconds)
-    arm_hard_stop(deadline)  # binding even inside one long sympy call (deadline.py)
+    from kcm_cli import cli
+
+    if cli._SUPERVISED[0]:
+        # In the `kcm` process only (its supervisor kills at the budget + 1.8 s anyway):
+        # binding even inside one long sympy call (deadline.py). Called in-process
+        # (tests, library users), the deadline stays cooperative.
+        arm_hard_stop(deadline)
     return deadline
 
 
