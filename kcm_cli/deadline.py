@@ -19,6 +19,8 @@ kcm_cli.deadline.OutOfTime: time budget exhausted while working on loop J0-J1
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
 from typing import Callable, Optional
 
@@ -75,13 +77,19 @@ class Deadline:
         return math.inf if self.at is None else self.at - time.monotonic()
 
     def expired(self) -> bool:
-        return self.at is not None and time.monotonic() > self.at
+        """Past the deadline? Asking is a cooperative check too (numeric loops ask this
+        through `Work.stop`): the hard stop leaves a command that asks alone."""
+        out = self.at is not None and time.monotonic() > self.at
+        _noted_poll(out)
+        return out
 
     def check(self, label: str) -> None:
         """Name the step about to start; raise `OutOfTime` if the budget is spent."""
+        expired = self.expired()
+        _noted_check(label)
         if self.progress is not None:
             self.progress(label)
-        if self.expired():
+        if expired:
             raise OutOfTime(label)
 
     def share(self, fraction: float) -> "Deadline":
@@ -98,3 +106,86 @@ class Deadline:
 def as_deadline(deadline: Optional[Deadline]) -> Deadline:
     """`deadline`, or one that never expires."""
     return deadline if deadline is not None else Deadline()
+
+
+# ---------------------------------------------------------------- the hard stop
+# The checks above are cooperative: a step that never calls `check` (one sympy call on a
+# big expression, a single numeric solve) would run on past the deadline. `arm_hard_stop`
+# makes the deadline binding in the main thread: from GRACE s after the deadline, SIGALRM
+# (every REPEAT s) raises `OutOfTime` wherever Python is (sympy is pure Python, so it stops
+# there) — but only when no step has asked the deadline (`check`, `expired`, `Work.stop`)
+# for STALL s: a command that still asks stops at its next check, with what it finished,
+# as it always did. An expired answer turns the alarm off (the command is writing its partial result). At most
+# RAISES raises (one swallowed by some `except Exception` is followed by another). The
+# CLI's supervisor process (cli.main) kills what even that cannot stop (C code holding
+# the interpreter, a slow partial report) at the deadline plus 1.8 s, exit 3.
+
+GRACE = 0.3  # seconds after the deadline before the first alarm
+REPEAT = 0.2
+STALL = 1.2  # seconds without asking the deadline that count as stuck
+RAISES = 3
+_current = "reading the mechanism"  # what the last `check` named
+_last_check = 0.0  # time.monotonic() of the last `check`
+_armed = {"active": False, "held": False, "raises": 0}
+
+
+def _noted_check(label: str) -> None:
+    """Called by `Deadline.check`: the name of the step being worked on."""
+    global _current
+    _current = label
+
+
+def _noted_poll(expired: bool) -> None:
+    """Called by `Deadline.expired`: a step asked the deadline now; if it is past, the
+    alarm stops (the command's own handling of the deadline is in charge now)."""
+    global _last_check
+    _last_check = time.monotonic()
+    if expired and _armed["active"]:
+        disarm_hard_stop()
+
+
+def _alarm(signum, frame):
+    global _last_check
+    if not _armed["active"] or _armed["held"]:
+        return  # reading the file (bounded): the alarm comes back every REPEAT s
+    if time.monotonic() - _last_check < STALL:
+        return  # steps still check the deadline: the next check stops the command
+    if _armed["raises"] >= RAISES:
+        disarm_hard_stop()
+        return
+    _armed["raises"] += 1
+    _last_check = time.monotonic()  # another STALL before the next raise
+    raise OutOfTime(_current, f"time budget exhausted while working on {_current} "
+                              "(stopped at the deadline)")
+
+
+def arm_hard_stop(deadline: "Deadline") -> bool:
+    """Make `deadline` binding (see above); False where signals cannot be used (not the
+    main thread, no SIGALRM, no deadline). `disarm_hard_stop` undoes it."""
+    global _current
+    if deadline.at is None or not hasattr(signal, "setitimer") \
+            or threading.current_thread() is not threading.main_thread():
+        return False
+    signal.signal(signal.SIGALRM, _alarm)
+    _current = "reading the mechanism"
+    _armed.update(active=True, held=True, raises=0)
+    signal.setitimer(signal.ITIMER_REAL, max(0.001, deadline.left() + GRACE), REPEAT)
+    return True
+
+
+def release_hard_stop() -> None:
+    """The file is read: from now on the hard stop may interrupt (STALL s from now at the
+    earliest). Until then a bad file is reported as such (status 2), however loaded the
+    machine, and not as out of time."""
+    global _current, _last_check
+    _armed["held"] = False
+    _current = "the first step after reading the file"
+    _last_check = time.monotonic()
+
+
+def disarm_hard_stop() -> None:
+    """Cancel the hard stop (the command is done, or is writing what it finished)."""
+    _armed.update(active=False, held=False, raises=0)
+    if threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer"):
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)

@@ -9,6 +9,7 @@ Exit statuses (docs/commands.md): 0 success, 1 a failed check, 2 bad input or us
 from __future__ import annotations
 
 import enum
+import math
 import re
 import sys
 from contextlib import contextmanager
@@ -46,12 +47,16 @@ def load_or_exit(path: str):
     from kcm_cli.io.loader import load_mechanism
     from kcm_cli.io.model import MechanismError
 
+    from kcm_cli.deadline import release_hard_stop
+
     try:
-        return load_mechanism(path)
+        mech = load_mechanism(path)
     except MechanismError as err:
         for line in err.problems:
             click.echo(line, err=True)
         raise Exit(Status.BAD_INPUT)
+    release_hard_stop()  # the --timeout binds from here on (deadline.py)
+    return mech
 
 
 @contextmanager
@@ -68,6 +73,31 @@ def status(message: str, quiet: bool = False):
 
 
 # ------------------------------------------------------------------- option decorators
+
+
+class FiniteFloatRange(click.FloatRange):
+    """A float range that also refuses NaN and infinities (click's comparisons let NaN
+    through every bound: `--timeout nan` would be no budget at all)."""
+
+    def convert(self, value, param, ctx):
+        number = super().convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
+
+class _Seed(click.types.IntParamType):
+    """A seed of numpy's generators: an integer 0 … 2**63 − 1 (numpy refuses negative
+    seeds, deep inside a command). Shown as INTEGER in the help."""
+
+    def convert(self, value, param, ctx):
+        number = super().convert(value, param, ctx)
+        if not 0 <= number < 2 ** 63:
+            self.fail(f"{number} is not a seed (an integer 0 … 2**63 - 1)", param, ctx)
+        return number
+
+
+SEED = _Seed()
 
 
 def format_option(f):
@@ -117,15 +147,23 @@ def standalone_option(f):
 
 
 def _start_deadline(ctx, param, seconds):
-    from kcm_cli.deadline import Deadline
+    from kcm_cli.deadline import Deadline, arm_hard_stop
 
-    return Deadline(seconds)
+    deadline = Deadline(seconds)
+    from kcm_cli import cli
+
+    if cli._SUPERVISED[0]:
+        # In the `kcm` process only (its supervisor kills at the budget + 1.8 s anyway):
+        # binding even inside one long sympy call (deadline.py). Called in-process
+        # (tests, library users), the deadline stays cooperative.
+        arm_hard_stop(deadline)
+    return deadline
 
 
 def timeout_option(f):
     """``--timeout SECONDS``, handed to the command as its `deadline`: the one budget of
     the whole command, started when the command line is parsed."""
-    return click.option("--timeout", "deadline", type=click.FloatRange(min=0.1),
+    return click.option("--timeout", "deadline", type=FiniteFloatRange(min=0.1),
                         default=300.0, show_default=True, metavar="SECONDS",
                         callback=_start_deadline,
                         help="Time budget for the whole command; exit status 3, with what was finished, when it runs out.")(f)
@@ -248,6 +286,21 @@ def parse_size(text: str) -> Tuple[int, int]:
         raise click.BadParameter(f"{w}x{h}: each side must be 50 … 8000 pixels",
                                  param_hint="--size")
     return w, h
+
+
+def not_the_input(output: str, file: str) -> str:
+    """`output` unless it is the mechanism file itself (`kcm draw m.svg -o m.svg` would
+    overwrite the file it reads): a usage error then."""
+    import os
+
+    try:
+        same = os.path.exists(output) and os.path.samefile(output, file)
+    except OSError:
+        same = False
+    if same:
+        raise click.BadParameter(f"'{output}' is the input file; choose another output",
+                                 param_hint="-o")
+    return output
 
 
 def picture_path(path: str) -> str:

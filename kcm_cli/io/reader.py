@@ -15,18 +15,38 @@ from typing import Dict, List, Optional, Tuple, Union
 
 import sympy
 
-from kcm_cli.io.expressions import (ExpressionError, UndeclaredSymbolError, parse_expression,
-                                    parse_number, shorten)
+from kcm_cli.io.expressions import (ExpressionError, UndeclaredSymbolError, expanded_terms,
+                                    parse_expression, parse_number, shorten)
 from kcm_cli.io.model import Where
 from kcm_cli.io.yamlcompose import (KNOWN_TAGS, Node, ScalarNode, is_merge_key, kind,
                                     short_tag, yaml_bool, yaml_float, yaml_int)
 
 # sympy needs up to ~0.3 ms per character of an adversarial expression: bound the total.
 MAX_EXPRESSION_CHARS = 10_000
+# What the later stages multiply out: the terms of every coordinate, summed over uses.
+MAX_EXPRESSION_TERMS = 2_000
 
 IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
+MAX_TEXT = 10_000  # characters of a name or description
+
 Problem = Tuple[int, int, int, str]  # line, column, order found, the text
+
+
+def escape_char(c: str) -> str:
+    """One character as an escape a terminal shows literally: ``\\x1b``, ``\\ud800``."""
+    n = ord(c)
+    if 0xDC80 <= n <= 0xDCFF:  # a byte that was not UTF-8 (surrogateescape): the byte
+        return f"\\x{n - 0xDC00:02x}"
+    return f"\\x{n:02x}" if n < 0x100 else f"\\u{n:04x}" if n < 0x10000 else f"\\U{n:08x}"
+
+
+def printable(text: str) -> str:
+    """`text` with every unprintable character escaped (`escape_char`): safe to echo on a
+    terminal, in a file, or through a strict UTF-8 encoder."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == " " else escape_char(c) for c in text)
 
 
 def join(path: str, key: str) -> str:
@@ -54,6 +74,8 @@ class NodeReader:
         self.placed: List[Tuple[Node, str, sympy.Expr]] = []
         self._coordinates: Dict[int, Union[sympy.Expr, str]] = {}  # aliases parse once
         self._expression_chars = 0
+        self._expression_terms = 0
+        self._over_budget = False
 
     # -- problems ------------------------------------------------------------------------
 
@@ -62,7 +84,7 @@ class NodeReader:
         line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
         # One line each, whatever the file holds (CLI and CI read them line by line).
         path, message = " ".join((path or "$").split()), " ".join(message.split())
-        text = f"{self.filename}:{line}:{col}: {path}: {message}"
+        text = printable(f"{self.filename}:{line}:{col}: {path}: {message}")
         self.problems.append((line, col, len(self.problems), text))
 
     def sorted_problems(self) -> List[str]:
@@ -127,6 +149,25 @@ class NodeReader:
             return None
         return node.value
 
+    def text(self, node: Node, path: str, multiline: bool = False) -> Optional[str]:
+        """A string that kcm echoes (a name, a description): printable characters only, so
+        nothing from the file can drive a terminal (escape sequences), break an SVG or
+        HTML page (control characters) or an encoder (lone surrogates). Line breaks and
+        tabs are allowed where `multiline`; at most MAX_TEXT characters."""
+        value = self.string(node, path)
+        if value is None:
+            return None
+        allowed = "\n\t" if multiline else ""
+        bad = next((c for c in value if not (c.isprintable() or c in allowed)), None)
+        if bad is not None:
+            self.add(node, path, f"unprintable character {escape_char(bad)} "
+                                 f"(control, format or surrogate characters are refused)")
+            return None
+        if len(value) > MAX_TEXT:
+            self.add(node, path, f"longer than {MAX_TEXT} characters")
+            return None
+        return value
+
     def boolean(self, node: Node, path: str) -> Optional[bool]:
         if kind(node) != "bool":
             self.expected(node, path, "a boolean (true or false)")
@@ -161,17 +202,43 @@ class NodeReader:
     # -- coordinates ---------------------------------------------------------------------
 
     def coordinate(self, node: Node, path: str, symbols) -> Optional[sympy.Expr]:
-        """A number or an expression over the declared parameters (expressions.py)."""
+        """A number or an expression over the declared parameters (expressions.py).
+
+        The budgets count every use: an expression reused through a YAML alias is parsed
+        once but charged its characters and terms each time (what later stages work on
+        is the file with its aliases expanded)."""
+        if kind(node) == "str" and not self._charge(node, path, len(node.value), 0):
+            return None
         if id(node) not in self._coordinates:
             self._coordinates[id(node)] = self._parse_coordinate(node, symbols)
         result = self._coordinates[id(node)]
         if isinstance(result, str):
-            if result:  # "" when over the budget, reported once already
+            if result:
                 self.add(node, path, result)
+            return None
+        if kind(node) == "str" and not self._charge(node, path, 0, expanded_terms(result)):
             return None
         if result.free_symbols:
             self.placed.append((node, path, result))
         return result
+
+    def _charge(self, node: Node, path: str, chars: int, terms: int) -> bool:
+        """Spend `chars` and `terms` of the file's expression budgets; False (reported at
+        the first node over a budget only) when a budget is spent."""
+        if self._over_budget:
+            return False
+        self._expression_chars += chars
+        self._expression_terms += terms
+        if self._expression_chars > MAX_EXPRESSION_CHARS:
+            why = f"the expressions total more than {MAX_EXPRESSION_CHARS} characters"
+        elif self._expression_terms > MAX_EXPRESSION_TERMS:
+            why = (f"the expressions total more than {MAX_EXPRESSION_TERMS} terms once "
+                   "multiplied out")
+        else:
+            return True
+        self._over_budget = True
+        self.add(node, path, f"refused: {why} (YAML aliases counted each time used)")
+        return False
 
     def _parse_coordinate(self, node: Node, symbols) -> Union[sympy.Expr, str]:
         """The coordinate, or the problem with it as text."""
@@ -180,12 +247,6 @@ class NodeReader:
             if k in ("int", "float"):
                 return _exact(node)
             if k == "str":
-                if self._expression_chars > MAX_EXPRESSION_CHARS:
-                    return ""
-                self._expression_chars += len(node.value)
-                if self._expression_chars > MAX_EXPRESSION_CHARS:
-                    return (f"refused: the expressions total more than "
-                            f"{MAX_EXPRESSION_CHARS} characters")
                 return parse_expression(node.value, symbols)
         except UndeclaredSymbolError as err:
             return err.message

@@ -15,9 +15,9 @@ from typing import Dict, List, Optional, Tuple
 
 import sympy
 
-from kcm_cli.io.expressions import shorten
+from kcm_cli.io.expressions import MAX_TERMS, expanded_terms, shorten
 from kcm_cli.io.model import Joint, JointType, Link, Mechanism, Parameter
-from kcm_cli.io.reader import NodeReader, join
+from kcm_cli.io.reader import NodeReader, join, printable
 from kcm_cli.io.schema import key_sets
 from kcm_cli.io.yamlcompose import Node, ScalarNode, kind
 
@@ -35,9 +35,62 @@ JOINT_KEYS = _KEYS.joint
 JOINT_TYPES = _KEYS.joint_types
 
 # Names that would clash with the expression grammar, sympy's reading of the JSON output
-# (docs/json.md) or the pose and multiplier symbols the compiler creates.
-RESERVED_NAMES = frozenset({"pi", "sin", "cos", "tan", "sqrt", "E", "I", "oo", "zoo", "nan"})
-RESERVED_PREFIXES = ("theta_", "x_", "y_", "eps_", "lambda_")
+# (docs/json.md: `sympify(s, locals=names)` builds numbers with `Integer`, `Float`,
+# `Rational` and prints `Abs`, `atan2`, ...), the names the generated numeric code calls
+# (sympy's `lambdify` to numpy writes bare `array`, `sin`, `arctan2`, ... and takes the
+# parameters as local variables of the same names), or the symbols kcm creates itself
+# (poses theta_/x_/y_, multipliers lambda_/mu_/eps_, the cross-check's c_/s_, and
+# anything that starts with `_`). tests/io/test_names.py finds every clash by trying.
+GRAMMAR_NAMES = frozenset({"pi", "sin", "cos", "tan", "sqrt", "E", "I", "oo", "zoo", "nan"})
+SYMPY_NAMES = frozenset({
+    "Integer", "Float", "Rational", "Symbol", "Dummy", "Function", "Lambda", "Abs", "sign",
+    "atan2", "asin", "acos", "atan", "exp", "log", "Piecewise", "Max", "Min", "Matrix",
+    "ImmutableMatrix", "Add", "Mul", "Pow", "S", "N", "Q", "O", "re", "im", "Eq", "Ne",
+    "true", "false", "Tuple", "sympify"})
+NUMPY_NAMES = frozenset({
+    "array", "numpy", "np", "abs", "arctan2", "arcsin", "arccos", "arctan", "select",
+    "where", "less", "greater", "equal", "logical_and", "logical_or", "logical_not",
+    "amax", "amin", "maximum", "minimum", "hypot", "power", "float64", "inf", "real",
+    "imag", "conjugate", "floor", "ceil", "mod", "isnan", "isinf", "builtins", "range",
+    "float", "int", "complex", "sum", "min", "max", "pow", "round", "len", "math",
+    "mpmath", "scipy"})
+RESERVED_NAMES = GRAMMAR_NAMES | SYMPY_NAMES | NUMPY_NAMES
+RESERVED_PREFIXES = ("theta_", "x_", "y_", "eps_", "lambda_", "mu_", "c_", "s_", "_")
+
+
+# Values beyond this overflow double precision once squared in a Jacobian's singular values.
+MAX_MAGNITUDE = 1e100
+ZERO_DIGITS = 40  # a constant closer to 0 than 10^-40 (at 60 digits) counts as 0
+
+
+def _vanishes(e: sympy.Expr) -> bool:
+    """`e` is 0: provably, or numerically to ZERO_DIGITS digits when sympy cannot decide."""
+    if e.is_zero is not None:
+        return bool(e.is_zero)
+    try:
+        value = sympy.N(e, ZERO_DIGITS + 20)
+        return bool(abs(value) < sympy.Float(10) ** -ZERO_DIGITS)
+    except (TypeError, ValueError, ArithmeticError):
+        return False
+
+
+def _too_large(v: sympy.Expr) -> bool:
+    try:
+        return bool(abs(sympy.N(v, 15)) > MAX_MAGNITUDE)
+    except (TypeError, ValueError, ArithmeticError):
+        return False
+
+
+def _why_reserved(name: str) -> str:
+    """What a reserved name would clash with (a few words, after the refusal)."""
+    if name in GRAMMAR_NAMES or keyword.iskeyword(name):
+        return ""
+    if name in SYMPY_NAMES:
+        return " (it would not read back from the JSON output)"
+    if name in NUMPY_NAMES:
+        return " (it would shadow a name of the generated numeric code)"
+    return " (kcm's own symbols start with " + next(
+        p for p in RESERVED_PREFIXES if name.startswith(p)) + ")"
 
 # The optional `latex:` name of a parameter or link: math-mode text only (schema's pattern),
 # braces balanced, and none of TeX's commands that read, write or redefine.
@@ -85,10 +138,10 @@ class Sections:
             return None
         for key in REQUIRED_TOP_KEYS:
             r.require(top, key, root, "")
-        name = r.string(top["name"][1], "name") if "name" in top else default_name
+        name = r.text(top["name"][1], "name") if "name" in top else default_name
         description = ""
         if "description" in top:
-            description = r.string(top["description"][1], "description") or ""
+            description = r.text(top["description"][1], "description", multiline=True) or ""
         parameters = self.parameters(top["parameters"][1]) if "parameters" in top else []
         symbols = {p.name: p.symbol for p in parameters}
         links = self.links(top["links"][1]) if "links" in top else None
@@ -111,7 +164,7 @@ class Sections:
             return None
         return Mechanism(name=name, description=description, parameters=tuple(parameters),
                          links=tuple(links), base=base, joints=tuple(joints),
-                         source=r.filename)
+                         source=printable(r.filename))  # shown, so escaped (not UTF-8?)
 
     # -- parameters ------------------------------------------------------------------------
 
@@ -133,8 +186,9 @@ class Sections:
             path = join("parameters", name)
             if name in RESERVED_NAMES or name.startswith(RESERVED_PREFIXES) \
                     or keyword.iskeyword(name):
-                r.add(key, path, f"reserved name {name!r}")
-                continue
+                r.add(key, path, f"reserved name {name!r}{_why_reserved(name)}")
+                # still declared (the file is refused anyway): its uses are not reported
+                # as undeclared as well
             result.append(self.parameter(name, key, value, path))
         return result
 
@@ -212,8 +266,8 @@ class Sections:
                     continue
                 name_node = r.require(fields, "name", item, path)
                 if "description" in fields:
-                    description = r.string(fields["description"][1],
-                                           join(path, "description")) or ""
+                    description = r.text(fields["description"][1],
+                                         join(path, "description"), multiline=True) or ""
                 if "latex" in fields:
                     latex = self.latex(fields["latex"][1], join(path, "latex"))
                 name = r.name(name_node, join(path, "name")) if name_node else None
@@ -352,11 +406,23 @@ class Sections:
         directions = r.pair(items["directions"][1], dpath, symbols)
         ok = True
         for i, (x, y) in enumerate(directions or ()):
+            node = items["directions"][1].value[i]
             if x.is_zero and y.is_zero:
-                r.add(items["directions"][1].value[i], f"{dpath}[{i}]", "zero slide direction")
+                r.add(node, f"{dpath}[{i}]", "zero slide direction")
+                ok = False
+            elif not (x.free_symbols or y.free_symbols) and _vanishes(x) and _vanishes(y):
+                # cos(pi/7) - cos(2*pi/7) + cos(3*pi/7) - 1/2: zero, but not provably so
+                # for sympy; its angle would be nan.
+                r.add(node, f"{dpath}[{i}]", f"zero slide direction (numerically: "
+                                             f"|r| < 1e-{ZERO_DIGITS})")
+                ok = False
+            elif expanded_terms(x ** 2 + y ** 2) > MAX_TERMS:
+                # Its length |r| = sqrt(x² + y²) is multiplied out by the kinematics.
+                r.add(node, f"{dpath}[{i}]", f"direction too large once its length is "
+                                             f"multiplied out (more than {MAX_TERMS} terms)")
                 ok = False
             else:
-                self.slides.append((items["directions"][1].value[i], f"{dpath}[{i}]", (x, y)))
+                self.slides.append((node, f"{dpath}[{i}]", (x, y)))
         return directions, ok
 
     # -- the whole -------------------------------------------------------------------------
@@ -384,9 +450,12 @@ class Sections:
                 self.r.add(node, path, f"not finite {where}")
             elif v.has(sympy.I) or v.is_real is False:
                 self.r.add(node, path, f"not real {where}")
+            elif _too_large(v):
+                self.r.add(node, path, f"too large {where}: |value| > {MAX_MAGNITUDE:g} "
+                                       "(its floating-point arithmetic would overflow)")
         for node, path, (x, y) in self.slides:
             v, where = at(sympy.Matrix([x, y]))
-            if v is not None and v[0].is_zero and v[1].is_zero:
+            if v is not None and _vanishes(v[0]) and _vanishes(v[1]):
                 self.r.add(node, path, f"zero slide direction {where}")
 
     def connected(self, base: str) -> None:
