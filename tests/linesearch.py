@@ -200,3 +200,26 @@ def system_residual(equations: Sequence, unknowns: Sequence, values: Dict,
         if best < 1e-9:
             break
     return best
+
+
+# Distance of a found singular design from a reported condition (the cross-checks' rule).
+FACTOR_TOL = 1e-6
+SYSTEM_TOL = 1e-8
+
+
+def on_condition(cond, kcm, mech, found, rng) -> float:
+    """How far the found design is from `cond` (≤ tolerance: on it)."""
+    values = {p.symbol: found.design[p.name] for p in mech.parameters}
+    if cond.all_of:
+        return max(relative_value(e, values) for e in cond.all_of)
+    if cond.factors:
+        return min(relative_value(f, values) for f in cond.factors)
+    if cond.system is not None:
+        guess = dict(found.pose)
+        guess.update({f"lambda_{jn}_{k}": float(v) for (jn, k), v in zip(kcm.rows, found.lam)})
+        r = system_residual(cond.system.equations, cond.system.unknowns, values,
+                                       guess, rng)
+        return r * FACTOR_TOL / SYSTEM_TOL  # on the factor scale
+    if cond.compact == "every design":
+        return 0.0
+    return np.inf

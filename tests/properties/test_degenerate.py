@@ -281,7 +281,7 @@ def test_degenerate_conditions_have_witnesses(stem):
 
 def test_fourbar_diagonal_no_singular_design_missed():
     """The line search of test_crosscheck on a structure (μ = 0) with implicit systems."""
-    from test_crosscheck import FACTOR_TOL, on_condition
+    from linesearch import FACTOR_TOL, on_condition
 
     mech = load_mechanism(corpus("degenerate_fourbar_diagonal"))
     kcm = compile_kcm(mech)
@@ -324,11 +324,10 @@ def test_check_without_values_is_refused():
 
 @pytest.fixture(scope="module")
 def big(tmp_path_factory):
-    """Eight four-bar loops chained (17 mobile links, 25 joints, μ = 1): the full analysis
-    takes about four seconds (36 + 28 conditions; six loops, the old size, now take under
-    two), more than the budgets below."""
-    path = tmp_path_factory.mktemp("big") / "chained8.yaml"
-    path.write_text(S.chained_fourbars(8))
+    """Twelve four-bar loops chained (25 mobile links, 37 joints, μ = 1): the support
+    enumeration alone (2^23 subsets of chains) takes far more than the budgets below."""
+    path = tmp_path_factory.mktemp("big") / "chained12.yaml"
+    path.write_text(S.chained_fourbars(12))
     return str(path)
 
 

@@ -33,8 +33,7 @@ FILES = sorted(CATALOGUE.glob("*.yaml"))
 SEARCHED = [pytest.param(p, marks=pytest.mark.xfail(reason=KNOWN_OPEN[p.stem], strict=False))
             if p.stem in KNOWN_OPEN else p for p in FILES]
 LINES, STARTS, SEED = 3, 8, 2024
-FACTOR_TOL = 1e-6
-SYSTEM_TOL = 1e-8
+from linesearch import FACTOR_TOL, on_condition  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -48,24 +47,6 @@ def analysed():
         return cache[path]
 
     return get
-
-
-def on_condition(cond, kcm, mech, found, rng) -> float:
-    """How far the found design is from `cond` (≤ tolerance: on it)."""
-    values = {p.symbol: found.design[p.name] for p in mech.parameters}
-    if cond.all_of:
-        return max(linesearch.relative_value(e, values) for e in cond.all_of)
-    if cond.factors:
-        return min(linesearch.relative_value(f, values) for f in cond.factors)
-    if cond.system is not None:
-        guess = dict(found.pose)
-        guess.update({f"lambda_{jn}_{k}": float(v) for (jn, k), v in zip(kcm.rows, found.lam)})
-        r = linesearch.system_residual(cond.system.equations, cond.system.unknowns, values,
-                                       guess, rng)
-        return r * FACTOR_TOL / SYSTEM_TOL  # on the factor scale
-    if cond.compact == "every design":
-        return 0.0
-    return np.inf
 
 
 @pytest.mark.parametrize("path", SEARCHED, ids=lambda p: p.stem)
