@@ -237,8 +237,9 @@ def test_check_stops_at_the_deadline(rrrp):
 def test_check_out_of_time_exits_3(capsys):
     code, out, err = kcm(capsys, "check", RRRP, "--timeout", "0.1", "--format", "json")
     assert code in (0, 3) and "Traceback" not in err
-    if code == 3:
-        assert json.loads(out)["complete"] is False
+    if code == 3:  # the check, or the design's cell traced after it, was cut short
+        doc = json.loads(out)
+        assert doc["complete"] is False or doc["cell"]["complete"] is False
 
 
 def test_check_base_only_is_regular(capsys, tmp_path):

@@ -324,10 +324,10 @@ def test_check_without_values_is_refused():
 
 @pytest.fixture(scope="module")
 def big(tmp_path_factory):
-    """Twelve four-bar loops chained (25 mobile links, 37 joints, μ = 1): the support
-    enumeration alone (2^23 subsets of chains) takes far more than the budgets below."""
-    path = tmp_path_factory.mktemp("big") / "chained12.yaml"
-    path.write_text(S.chained_fourbars(12))
+    """Eight four-bar loops chained (17 mobile links, 25 joints, μ = 1): the full analysis
+    (36 + 28 conditions) takes about four seconds, more than the budgets below."""
+    path = tmp_path_factory.mktemp("big") / "chained8.yaml"
+    path.write_text(S.chained_fourbars(8))
     return str(path)
 
 
@@ -358,7 +358,7 @@ def test_budget_is_honoured_in_a_subprocess(big, cmd, tmp_path):
 
 def test_budget_partial_results_grow_with_the_budget(big):
     counts = []
-    for budget in ("0.5", "2"):
+    for budget in ("0.3", "1"):
         run = run_inprocess(["grashof", big, "--timeout", budget, "--format", "json"])
         assert run.status == 3, run
         counts.append(len(json.loads(run.stdout)["conditions"]))

@@ -53,7 +53,20 @@ REFUSED = {
     "hostile_param_named_mu_1": "reserved name 'mu_1'",
 }
 # valid files whose analysis is expensive: bounded by the budget
+# Small files whose sign families once multiplied out without end: now answered fast or
+# ended on the budget, never past it.
 EXPENSIVE = ["hostile_loop7r_off_axis", "hostile_loop6r_offsets"]
+
+
+@pytest.fixture(scope="module")
+def long_file(tmp_path_factory):
+    """Twelve chained four-bar loops: its support enumeration (2^23 subsets of chains)
+    takes far longer than any budget used here, so every command must end on --timeout."""
+    import strategies as S
+
+    path = tmp_path_factory.mktemp("long") / "chained12.yaml"
+    path.write_text(S.chained_fourbars(12))
+    return str(path)
 
 
 def corpus(stem: str) -> str:
@@ -102,10 +115,24 @@ def test_expensive_files_end_on_their_budget(stem, cmd, tmp_path):
     run, mib = _subprocess([cmd, corpus(stem), "--timeout", "1", "--format", "json"],
                            cwd=str(tmp_path))
     assert not problems(run, located=False), run
+    assert run.status in (0, 3) and "Traceback" not in run.stderr, run
+    doc = json.loads(run.stdout) if run.stdout.strip() else {}
+    complete = doc.get("complete", doc.get("analysis", {}).get("complete", True))
+    if run.status == 3:
+        assert "time budget" in run.stderr + run.stdout
+        assert not complete, run
+    elif cmd != "check":
+        assert complete is True, run
+    assert mib < 1024, mib
+
+
+@pytest.mark.parametrize("cmd", ["grashof", "analyze", "check"])
+def test_a_long_analysis_ends_on_its_budget(cmd, long_file, tmp_path):
+    run, mib = _subprocess([cmd, long_file, "--timeout", "1", "--format", "json"],
+                           cwd=str(tmp_path))
+    assert not problems(run, located=False), run
     assert run.status == 3, run
     assert "time budget" in run.stderr + run.stdout and "Traceback" not in run.stderr
-    if run.stdout.strip():
-        assert json.loads(run.stdout)["complete"] is False
     assert mib < 1024, mib
 
 
@@ -122,7 +149,7 @@ def test_a_long_open_chain_ends_within_its_budget_and_says_so(cmd, tmp_path):
     assert mib < 1024, mib
 
 
-def test_the_supervisor_stops_what_cannot_be_interrupted(tmp_path):
+def test_the_supervisor_stops_what_cannot_be_interrupted(tmp_path, long_file):
     """A command stuck where Python cannot raise (simulated by a sitecustomize: SIGALRM
     blocked, the cooperative checks made no-ops) is killed at its budget plus 1.8 s by
     the supervisor: status 3, one line."""
@@ -131,7 +158,7 @@ def test_the_supervisor_stops_what_cannot_be_interrupted(tmp_path):
         "import kcm_cli.deadline as d\nd.Deadline.check = lambda self, label: None\n"
         "d.Deadline.expired = lambda self: False\n")
     env = {"PYTHONPATH": f"{tmp_path}{os.pathsep}{ROOT}"}
-    run, _ = _subprocess(["grashof", corpus("hostile_loop7r_off_axis"), "--timeout", "1"],
+    run, _ = _subprocess(["grashof", long_file, "--timeout", "1"],
                          env=env, cwd=str(tmp_path))
     assert run.status == 3, run
     assert run.stderr.strip().splitlines()[-1] == (
@@ -192,12 +219,12 @@ def test_a_full_stdout_is_one_line_and_status_2():
 
 
 @pytest.mark.parametrize("delay", [0.0, 0.02, 0.05, 0.1, 0.3, 1.5, 3.0])
-def test_ctrl_c_at_any_moment_is_one_line_and_130(delay):
+def test_ctrl_c_at_any_moment_is_one_line_and_130(delay, long_file):
     """From kcm's first import on, SIGINT is `kcm: interrupted` and 130, never a traceback.
     Before that, during CPython's own start-up (tens of ms; longer on a loaded machine),
     the interpreter itself ends: by the signal, or with its "init_import_site" message."""
-    p = subprocess.Popen([sys.executable, "-m", "kcm_cli.cli", "grashof",
-                          corpus("hostile_loop7r_off_axis")], stdout=subprocess.PIPE,
+    p = subprocess.Popen([sys.executable, "-m", "kcm_cli.cli", "grashof", long_file],
+                         stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     time.sleep(delay)
     p.send_signal(signal.SIGINT)
