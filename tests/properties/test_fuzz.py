@@ -424,14 +424,10 @@ NUMERIC = ("check", "assemble", "draw", "cspace", "report")
 # (command, file stem) pairs that fail today, each reported to the command's owner. Crashes
 # are strict xfails (a fix shows up as XPASS, and the entry is removed); overruns of the hang
 # limit depend on the machine's load, so those are not strict.
-# Issue 12: the sign families of a loop whose links are off the x axis (2^(square-root
-# arms) linear forms, kcm_cli/singular/factors.py) have no budget check yet: that is the
-# issue-9 helper's part. The `kcm` command line ends them anyway (its supervised child's
-# hard stop, tests/properties/test_robustness.py); in-process, as here, they run on.
-_SIGN_FAMILY = "issue 9: no deadline check inside sign_family (in-process run)"
-HANGS: set = {(cmd, stem) for cmd in ("grashof", "singular", "check", "analyze", "report")
-              for stem in ("hostile_loop6r_offsets", "hostile_loop7r_off_axis")}
-KNOWN: dict = {key: _SIGN_FAMILY for key in HANGS}
+# None today: the off-axis 6R/7R loops, once in-process hangs of the sign families, now
+# finish (their factors kept in ± form, deadline checks inside the sign-family loops).
+HANGS: set = set()
+KNOWN: dict = {}
 
 
 def test_corpus_is_committed():
