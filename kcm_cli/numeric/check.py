@@ -1,6 +1,9 @@
 """Design check: is a numeric design singular, and how far is it from a singular one?
 
 `Mechanism` + `Analysis` (its Grashof-type conditions) + a design δ0 → `CheckResult`.
+(One module over 400 lines on purpose: the candidate, verification and margin steps below
+share one per-condition loop; the pieces that stand alone live in distance.py,
+check_system.py and realise.py.)
 
 1. **Candidates.** Every condition is evaluated at δ0 and the distance from δ0 to its zero
    set is computed in the scale-free metric of `numeric.distance` (lengths in their units,

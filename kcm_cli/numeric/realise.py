@@ -7,7 +7,9 @@ the mechanism has, at that design, a configuration u with
 
 every joint of S carrying part of λ — the support in its singular configuration AND the
 rest of the mechanism closed around it (a loop's factor vanishes, but the other dyad may
-not reach). `realise` searches for one, in three stages, all seeded:
+not reach). `realise` searches for one, in three stages, all seeded (one long search kept
+in one module on purpose: the stages share their starts and screens; splitting
+`realise` into its stages is a to-do):
 
 1. the support alone: F = 0 on S's rows and the self-stress on S, from random starts
    (angles uniform, translations solved linearly), over the links S touches — the

@@ -2,6 +2,8 @@
 
 The KCM is a column vector like the paper's Eq. 11, with `\\cos\\theta_{1}`-style terms;
 matrices are `bmatrix`. Links named link1, link2, ... get the paper's subscripts 1, 2, ...
+Over 400 lines because every result kind's LaTeX is here, next to the one naming rule
+(`names.symbol_tex`) and the one condition layout they share.
 """
 from __future__ import annotations
 

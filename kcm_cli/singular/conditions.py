@@ -1,5 +1,8 @@
 """Result objects of the singularity analysis, read by reporters, `kcm check` and witnesses.
 
+(Over 400 lines: the whole data model of a condition — its compact parts, qualifiers,
+regions and pose relations — is in one place, so that a reader finds every shape here.)
+
 The data model
 --------------
 An `Analysis` holds `Condition`s. Each is one component of the singular set Σ of the KCM on
