@@ -135,9 +135,28 @@ def test_latex_3rpr_standalone_structure(capsys):
     assert "\\begin{gathered}" in tex
 
 
+def _latex_compiles() -> bool:
+    """A LaTeX with amsmath is installed (pdflatex alone, without its format, is not)."""
+    import tempfile
+
+    if shutil.which("pdflatex") is None:
+        return False
+    with tempfile.TemporaryDirectory() as d:
+        with open(f"{d}/t.tex", "w") as f:
+            f.write("\\documentclass{article}\\usepackage{amsmath,amssymb}"
+                    "\\begin{document}$x$\\end{document}\n")
+        try:
+            p = subprocess.run(["pdflatex", "-interaction=nonstopmode", "-halt-on-error",
+                                "t.tex"], cwd=d, capture_output=True, timeout=120)
+        except (OSError, subprocess.TimeoutExpired):
+            return False
+        return p.returncode == 0
+
+
 @pytest.mark.slow
-@pytest.mark.skipif(shutil.which("pdflatex") is None, reason="no pdflatex installed")
 def test_latex_3rpr_standalone_compiles(tmp_path, capsys):
+    if not _latex_compiles():
+        pytest.skip("no working LaTeX (pdflatex with amsmath) installed")
     code, tex, _ = kcm(capsys, "grashof", str(CATALOGUE / "3rpr.yaml"), "--format", "latex",
                        "--standalone")
     (tmp_path / "g.tex").write_text(tex, encoding="utf-8")
