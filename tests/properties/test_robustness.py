@@ -118,6 +118,8 @@ def test_expensive_files_end_on_their_budget(stem, cmd, tmp_path):
     assert run.status in (0, 3) and "Traceback" not in run.stderr, run
     doc = json.loads(run.stdout) if run.stdout.strip() else {}
     complete = doc.get("complete", doc.get("analysis", {}).get("complete", True))
+    if cmd == "check" and "cell" in doc:  # the design's cell is traced after the check
+        complete = complete and doc["cell"].get("complete", True)
     if run.status == 3:
         assert "time budget" in run.stderr + run.stdout
         assert not complete, run
