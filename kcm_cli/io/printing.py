@@ -12,19 +12,24 @@ from typing import Sequence
 import sympy
 
 
-def ordered_sstr(e, order: Sequence[str] = ()) -> str:
-    """A sum printed with its terms in the declared order of the parameters
-    (`d0 + l1 + l2 - d3` rather than sympy's `d0 - d3 + l1 + l2`); still sympify-readable."""
-    if not isinstance(e, sympy.Add) or not order:
-        return sympy.sstr(e) if isinstance(e, sympy.Basic) else str(e)
+def ordered_terms(e: sympy.Add, order: Sequence[str]) -> list:
+    """The terms of a sum, sorted by the declared order of the parameters they hold."""
     rank = {n: i for i, n in enumerate(order)}
 
     def key(t):
         ids = sorted(rank.get(s.name, len(rank)) for s in t.free_symbols)
         return (ids or [len(rank) + 1], sympy.sstr(t))
 
+    return sorted(e.args, key=key)
+
+
+def ordered_sstr(e, order: Sequence[str] = ()) -> str:
+    """A sum printed with its terms in the declared order of the parameters
+    (`d0 + l1 + l2 - d3` rather than sympy's `d0 - d3 + l1 + l2`); still sympify-readable."""
+    if not isinstance(e, sympy.Add) or not order:
+        return sympy.sstr(e) if isinstance(e, sympy.Basic) else str(e)
     out = ""
-    for k, t in enumerate(sorted(e.args, key=key)):
+    for k, t in enumerate(ordered_terms(e, order)):
         neg = t.could_extract_minus_sign()
         s = sympy.sstr(-t if neg else t)
         if isinstance(-t if neg else t, sympy.Add):

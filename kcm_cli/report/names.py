@@ -11,7 +11,7 @@ from typing import Dict, Iterable, Optional, Sequence
 import sympy
 
 from kcm_cli.io.model import pose_names
-from kcm_cli.io.printing import ordered_sstr  # noqa: F401  (re-exported for the reporters)
+from kcm_cli.io.printing import ordered_sstr, ordered_terms  # noqa: F401  (ordered_sstr re-exported for the reporters)
 
 
 def natural_key(name: str):
@@ -195,14 +195,8 @@ def latex(e, names: Dict, order: Sequence[str] = ()) -> str:
 
 def _ordered_sum(e: sympy.Add, names: Dict, order: Sequence[str]) -> str:
     """A sum's terms in the order of the parameters they hold (as `ordered_sstr`)."""
-    rank = {n: i for i, n in enumerate(order)}
-
-    def key(t):
-        ids = sorted(rank.get(s.name, len(rank)) for s in t.free_symbols)
-        return (ids or [len(rank) + 1], sympy.sstr(t))
-
     out = ""
-    for k, t in enumerate(sorted(e.args, key=key)):
+    for k, t in enumerate(ordered_terms(e, order)):
         neg = t.could_extract_minus_sign()
         u = -t if neg else t
         s = latex(u, names)
