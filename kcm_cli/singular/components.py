@@ -13,10 +13,11 @@ import sympy
 
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
-from kcm_cli.singular.chains import chain_system, pinned_form, raw_system
+from kcm_cli.singular.chains import chain_system, raw_system
 from kcm_cli.singular.conditions import (Closes, Compact, Condition, EveryDesign, Implicit, Let,
                                          RestAssembles, System, Vanishes)
 from kcm_cli.singular.factors import design_factors, has_root, screen, tidy
+from kcm_cli.singular.elimination import explicit_form
 from kcm_cli.singular.regions import loop_regions, region_empty
 from kcm_cli.singular.statics import LoopStatics
 from kcm_cli.singular.supports import Support
@@ -212,25 +213,29 @@ def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
     chains' system when every chain is a strut, else the raw self-stress system."""
     joints = joint_order(mech, support.joints)
     fib = fiber(mech, support.links, joints)
-    pf = pinned_form(mech, support.chains, kcm.pose, deadline)
-    if pf is not None:
-        kept, dropped = screen(tidy(pf.factors))
-        lets = tuple(Let(sym, val) for sym, val in pf.lets)
+    ef = explicit_form(mech, support.chains, deadline)
+    if ef is not None:
+        kept, dropped = screen(tidy(ef.factors))
+        lets = tuple(Let(sym, val) for sym, val in ef.lets)
         names = ", ".join(f"{'-'.join(r.joints)} ({sym})" for r, (sym, _) in
-                          zip(pf.relations, pf.lets))
+                          zip(ef.relations, ef.lets))
+        frame = "" if ef.reference == mech.base else f" relative to {ef.reference}"
+        how = "".join(f"{s}; " for s in ef.steps)
         return Condition(
             id="support-" + "-".join(joints), corank=1, support=joints,
             loops=tuple(c.joints for c in support.chains), factors=tuple(kept),
-            dropped=tuple(dropped), compact_form=Compact((Vanishes(pf.poly),), let=lets),
-            pose_relations=pf.relations,
+            dropped=tuple(dropped), compact_form=Compact((Vanishes(ef.poly),), let=lets),
+            pose_relations=ef.relations,
             codimension=kcm.p - kcm.c + 1 - max(fib, 0),
-            reading=(f"the chains {names} are straight or folded, holding {pf.branch} "
-                     f"about its pivot {pf.pin}: eliminating its angle (the resultant of "
+            reading=(f"{how}the chains {names} are straight or folded, holding {ef.branch} "
+                     f"about {ef.pin}{frame}: eliminating its angle (the resultant of "
                      "the two chains' conditions, linear in its cosine and sine) gives the "
                      "polynomial"),
             notes=rest_note(mech, support.links) + (
                 "the chains' forces balance about the pivot whenever neither passes "
-                "through it",)), None
+                "through it",
+                "the factors are the polynomial's sign choices of its abbreviations, "
+                "kept in that form (not multiplied out)")), None
     cs = chain_system(mech, support.chains, kcm.pose)
     if cs is None:
         cs = raw_system(mech, kcm, joints, support.links)

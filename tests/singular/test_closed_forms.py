@@ -1,6 +1,6 @@
 """Issue 9, item 2: a branching link pinned to the base and held by two straight chains
 (Watt II's rocker and its two dyads) gets an explicit polynomial, derived by eliminating the
-link's angle (chains.pinned_form), never typed in.
+link's angle (elimination.explicit_form), never typed in.
 
 Checked three ways: at ζ − η = π/2 it is issue 9's both-dyads formula c²g2²(g1² + a² −
 s1²)² + a²g1²(g2² + c² − s2²)² − 4a²c²g1²g2² (up to a constant factor, at seeded random
@@ -173,9 +173,9 @@ def test_watt2_file_design_is_off_every_factor_and_regular(watt2):
     assert _min_sigma_over_rocker(mech, nk, d0) > 1e-4
 
 
-@pytest.mark.parametrize("name", ["watt1", "stephenson1"])
+@pytest.mark.parametrize("name", ["stephenson1"])
 def test_branching_chain_system_holds_at_oracle_construction(name):
-    """Supports with several branching links and pins (Watt I's coupler and output) get the
+    """Supports with several branching links and pins (Stephenson I's input and output) get the
     chains' system (struts, pins, balance; 12 equations instead of the raw 30): at a design
     and configuration the independent oracle constructs with a self-stress on every joint,
     the strut and pin equations vanish and the balance has a solution with every chain

@@ -25,11 +25,10 @@ from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.singular.analyse import analyse
 from kcm_cli.numeric.witness import attach_witnesses
 
-# Watt I: the line search meets singular designs of the all-joints support (the input link
-# and the dyad J4-J5-J6 straight, the two ternary links balanced) that the implicit
-# chains' system is not yet solved onto (nearest 1.2e-4 relative): open in issue 9's note.
-KNOWN_OPEN = {"watt1": "all-joints support of Watt I: implicit system not reached (open)"}
 FILES = sorted(CATALOGUE.glob("*.yaml"))
+# Files whose search meets a component kcm does not reach yet (a non-strict xfail each, with
+# the reason). Watt I's all-joints support was one until its closed form (issue 9).
+KNOWN_OPEN: dict = {}
 SEARCHED = [pytest.param(p, marks=pytest.mark.xfail(reason=KNOWN_OPEN[p.stem], strict=False))
             if p.stem in KNOWN_OPEN else p for p in FILES]
 LINES, STARTS, SEED = 3, 8, 2024

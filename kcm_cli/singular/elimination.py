@@ -1,0 +1,232 @@
+"""Closed forms of multi-loop supports: the branching links' poses eliminated by the structure.
+
+A support whose chains are all pins (single R joints) and struts (straight chains between R
+centres) is, in its singular configurations, a framework of bodies (the branching links and
+the base) joined by pins and by bars of length s = ± the strut's arms. Two facts of statics
+eliminate the bodies' poses without a general elimination engine:
+
+1. **Two forces on a sub-assembly.** When the base holds the rest of the support by one pin
+   (centre O, on body X) and one strut only (anchor A on the base, end P on body Y ≠ X), the
+   bodies together carry two external forces, which balance only on one line: the strut's
+   line runs through O. A, P, O are collinear and |P O| = |A O| ± s: the strut is replaced by
+   a *virtual bar* P–O between Y and X, and X becomes the reference body (its own angle is
+   then fixed by the strut, with no further condition).
+2. **A pinned body and two bars.** A body B turning about a pin (centre q on B, a on the
+   reference body G) held by two bars (P_i on B, A_i on G, lengths s_i): with w_i = P_i − q,
+   d_i = a − A_i, z_i = w_i·conj(d_i) (complex numbers) and u = e^{iθ}, each bar's
+   |d_i + u w_i|² = s_i² is k_i + 2 Re(u z_i) = 0, k_i = |d_i|² + |w_i|² − s_i², linear in
+   (cos θ, sin θ). Cramer and cos² + sin² = 1 (the resultant of the two lines and the
+   circle) give
+
+       k_1² |z_2|² + k_2² |z_1|² − 2 k_1 k_2 Re(z_1 z̄_2) − 4 Im(z_1 z̄_2)² = 0,
+
+   issue 9's both-dyads shape (|z_i| = |w_i| |d_i|; the angle between z_1 and z_2 is the
+   offset of the two triangles). The pin takes any force, so B balances for every θ.
+
+`explicit_form` applies 1 as long as it can, then 2; where the support is left as another
+framework (two bodies each pinned to the base, or one body on three bars: a degree-6
+forward kinematics), it returns None and the chains' system of `chains.py` is used.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+import sympy
+
+from kcm_cli.io.model import Mechanism
+from kcm_cli.kinematics.pose import trig_normal
+from kcm_cli.singular.conditions import PoseRelation, SignedSum, StraightChain
+from kcm_cli.singular.statics import arms_along, is_centre
+from kcm_cli.singular.supports import Chain
+
+
+@dataclass(frozen=True)
+class Pin:
+    """A single R joint between bodies `a` and `b`: its centre `pa` on a, `pb` on b."""
+
+    joint: str
+    a: str
+    pa: Tuple[sympy.Expr, sympy.Expr]
+    b: str
+    pb: Tuple[sympy.Expr, sympy.Expr]
+
+    def on(self, body: str) -> Tuple[sympy.Expr, sympy.Expr]:
+        return self.pa if body == self.a else self.pb
+
+    def other(self, body: str) -> str:
+        return self.b if body == self.a else self.a
+
+
+@dataclass(frozen=True)
+class Bar:
+    """A straight chain (or a virtual bar) between bodies `a` and `b`: end `pa` on a, `pb`
+    on b (each in its body's frame), length ± `length`'s terms; `relation` says it."""
+
+    a: str
+    pa: Tuple[sympy.Expr, sympy.Expr]
+    b: str
+    pb: Tuple[sympy.Expr, sympy.Expr]
+    length: SignedSum
+    relation: StraightChain
+    end_joints: Tuple[str, str]  # the joints at pa and pb
+
+    def on(self, body: str):
+        return self.pa if body == self.a else self.pb
+
+    def other(self, body: str) -> str:
+        return self.b if body == self.a else self.a
+
+    def joint_on(self, body: str) -> str:
+        return self.end_joints[0] if body == self.a else self.end_joints[1]
+
+
+def _xy(p) -> Tuple[sympy.Expr, sympy.Expr]:
+    return (sympy.sympify(p[0]), sympy.sympify(p[1]))
+
+
+def framework(mech: Mechanism, chains: Sequence[Chain]) -> Optional[Tuple[List[Pin], List[Bar]]]:
+    """The support's pins and bars, or None when a chain is neither (a slide, no arm)."""
+    pins: List[Pin] = []
+    bars: List[Bar] = []
+    for c in chains:
+        x, y = c.ends
+        first, last = mech.joint(c.joints[0]), mech.joint(c.joints[-1])
+        if not is_centre(first) or not is_centre(last):
+            return None
+        if len(c.joints) == 1:
+            pins.append(Pin(first.name, x, _xy(first.point_on(x)), y, _xy(first.point_on(y))))
+            continue
+        arms = arms_along(mech, c, closed=False)
+        lengths = tuple(a.length for a in arms if a.length != 0)
+        if not lengths or any(a.parallel is not None and sympy.simplify(a.parallel) != 0
+                              for a in arms):
+            return None
+        length = SignedSum(lengths)
+        bars.append(Bar(x, _xy(first.point_on(x)), y, _xy(last.point_on(y)), length,
+                        StraightChain(c.joints, (first.name, last.name), length),
+                        (first.name, last.name)))
+    return pins, bars
+
+
+@dataclass(frozen=True)
+class ExplicitForm:
+    """A multi-loop support's closed form: `poly` = 0 in the design and the bar lengths
+    `lets` (s_i = ± their terms); `factors` are its sign choices (each s_i replaced by one
+    signed sum, kept in that form: not multiplied out); `relations` the straight chains
+    (a virtual bar reads "chain J0-J1-J3 straight: |J1 J3| = g ± l1": J0, J1, J3 collinear);
+    `steps` the eliminations made, in words."""
+
+    poly: sympy.Expr
+    lets: Tuple[Tuple[sympy.Symbol, SignedSum], ...]
+    factors: Tuple[sympy.Expr, ...]
+    relations: Tuple[PoseRelation, ...]
+    branch: str
+    reference: str
+    pin: str
+    steps: Tuple[str, ...]
+
+
+def _sub(p, q):
+    return (p[0] - q[0], p[1] - q[1])
+
+
+def _norm2(v) -> sympy.Expr:
+    return trig_normal(v[0] ** 2 + v[1] ** 2)
+
+
+def _distance(v) -> sympy.Expr:
+    """|v| for a vector of the design: sqrt of its squared length, simplified by the
+    assumptions when that is a perfect square (|(g, 0)| = g)."""
+    d2 = sympy.factor_terms(_norm2(v))
+    return sympy.sqrt(d2)
+
+
+def two_force(base: str, pins: List[Pin], bars: List[Bar]):
+    """Statics fact 1 (module docstring): (new reference body, pins, bars, step) with the
+    base's pin removed and its strut replaced by the virtual bar, or None."""
+    bpins = [p for p in pins if base in (p.a, p.b)]
+    bbars = [b for b in bars if base in (b.a, b.b)]
+    if len(bpins) != 1 or len(bbars) != 1:
+        return None
+    pin, bar = bpins[0], bbars[0]
+    x, y = pin.other(base), bar.other(base)
+    if x == y or x == base or y == base:
+        return None
+    dist = _distance(_sub(bar.on(base), pin.on(base)))
+    terms = tuple(t for t in (dist,) + bar.length.terms if t != 0)
+    length = SignedSum(terms)
+    jy, jb = bar.joint_on(y), bar.joint_on(base)
+    joints = tuple(bar.relation.joints) + (pin.joint,)
+    virtual = Bar(y, bar.on(y), x, pin.on(x), length,
+                  StraightChain(joints, (jy, pin.joint), length), (jy, pin.joint))
+    new_bars = [virtual if b is bar else b for b in bars]
+    new_pins = [p for p in pins if p is not pin]
+    step = (f"the two forces on the bodies held by {pin.joint} and the chain "
+            f"{'-'.join(bar.relation.joints)} balance on one line: {jb}, {jy} and "
+            f"{pin.joint} collinear")
+    return x, new_pins, new_bars, step
+
+
+def pinned_polynomial(q, a, bars: Sequence[Tuple[Tuple, Tuple]],
+                      s: Sequence[sympy.Symbol]) -> sympy.Expr:
+    """Statics fact 2 (module docstring): the resultant of two bars (P_i on B, A_i on G) on a
+    body B pinned at q (on B) = a (on G), in the issue's compact shape (not expanded)."""
+    ks, zs = [], []
+    for (p, anchor), si in zip(bars, s):
+        w, d = _sub(p, q), _sub(a, anchor)
+        w2, d2 = _norm2(w), _norm2(d)
+        ks.append(sympy.Add(d2, w2, -si ** 2))
+        # z = w conj(d) = (w0 d0 + w1 d1) + i (w1 d0 − w0 d1)
+        zs.append((sympy.expand(w[0] * d[0] + w[1] * d[1]),
+                   sympy.expand(w[1] * d[0] - w[0] * d[1]), w2, d2))
+    (r1, i1, w1, d1), (r2, i2, w2, d2) = zs
+    # z1 conj(z2) = (r1 r2 + i1 i2) + i (i1 r2 − r1 i2)
+    re = sympy.factor_terms(trig_normal(r1 * r2 + i1 * i2))
+    im = sympy.factor_terms(trig_normal(i1 * r2 - r1 * i2))
+    z1 = sympy.factor_terms(w1) * sympy.factor_terms(d1)
+    z2 = sympy.factor_terms(w2) * sympy.factor_terms(d2)
+    k1, k2 = ks
+    return sympy.Add(z2 * k1 ** 2, z1 * k2 ** 2, -2 * re * k1 * k2, -4 * im ** 2)
+
+
+def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
+                  ) -> Optional[ExplicitForm]:
+    """The closed form of a support of pins and struts, by facts 1 and 2; None when they
+    do not reduce it to one pinned body and two bars."""
+    fw = framework(mech, chains)
+    if fw is None:
+        return None
+    pins, bars = fw
+    reference, steps = mech.base, []
+    while True:
+        red = two_force(reference, pins, bars)
+        if red is None:
+            break
+        reference, pins, bars, step = red
+        steps.append(step)
+    bodies = {l for p in pins for l in (p.a, p.b)} | {l for b in bars for l in (b.a, b.b)}
+    bodies.discard(reference)
+    if len(bodies) != 1 or len(pins) != 1 or len(bars) != 2:
+        return None
+    (body,) = bodies
+    pin = pins[0]
+    if reference not in (pin.a, pin.b) or any(reference not in (b.a, b.b) for b in bars):
+        return None
+    syms = tuple(sympy.Symbol(f"s{i}", positive=True) for i in (1, 2))
+    poly = pinned_polynomial(pin.on(body), pin.on(reference),
+                             [(b.on(body), b.on(reference)) for b in bars], syms)
+    if trig_normal(poly.subs({syms[0]: 1, syms[1]: 2})) == 0:
+        return None  # degenerate geometry (a bar through the pin): no condition
+    lets = tuple((sym, b.length) for sym, b in zip(syms, bars))
+    from kcm_cli.singular.factors import sign_family
+
+    families = [sign_family(list(b.length.terms)) for b in bars]
+    factors = []
+    for f1 in families[0]:
+        for f2 in families[1]:
+            if deadline is not None:
+                deadline.check("the closed form of a pinned branching link")
+            factors.append(poly.subs({syms[0]: f1, syms[1]: f2}))
+    return ExplicitForm(poly, lets, tuple(factors), tuple(b.relation for b in bars), body,
+                        reference, pin.joint, tuple(steps))
