@@ -15,7 +15,8 @@ import sympy
 from kcm_cli.io.model import pose_names
 from kcm_cli.report import names as _names
 from kcm_cli.singular.conditions import (AngleRelation, Compact, EveryDesign, ForcesBalance,
-                                         Implicit, JointsHold, LinesMeet, RestAssembles,
+                                         Implicit, JointsHold, LinesMeet, MomentsBalance,
+                                         RestAssembles,
                                          SignedSum, SlideAtExtreme, StraightChain,
                                          StressBalances, Vanishes)
 
@@ -234,6 +235,8 @@ def relation(r, names: Dict, amp: str = "&") -> str:
     if isinstance(r, ForcesBalance):
         return (amp + _text("the chains' forces ") + "\\mu_{i} \\ (\\mu_{0} = 1, "
                 + _text("all non-zero") + ") " + _text(" balance every branching link"))
+    if isinstance(r, MomentsBalance):
+        return amp + _text(r.text())
     if isinstance(r, JointsHold):
         return f"F {amp}= 0 \\qquad " + _text("(the constraint equations of the joints "
                                           + ", ".join(r.joints) + ")")

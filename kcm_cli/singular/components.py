@@ -17,7 +17,7 @@ from kcm_cli.singular.chains import chain_system, raw_system
 from kcm_cli.singular.conditions import (Closes, Compact, Condition, EveryDesign, Implicit, Let,
                                          RestAssembles, System, Vanishes)
 from kcm_cli.singular.factors import design_factors, has_root, screen, tidy
-from kcm_cli.singular.elimination import explicit_form
+from kcm_cli.singular.elimination import explicit_form, reduced_system
 from kcm_cli.singular.regions import loop_regions, region_empty
 from kcm_cli.singular.statics import LoopStatics
 from kcm_cli.singular.supports import Support
@@ -236,7 +236,9 @@ def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
                 "through it",
                 "the factors are the polynomial's sign choices of its abbreviations, "
                 "kept in that form (not multiplied out)")), None
-    cs = chain_system(mech, support.chains, kcm.pose)
+    cs = reduced_system(mech, support.chains, kcm.pose, deadline)
+    if cs is None:
+        cs = chain_system(mech, support.chains, kcm.pose)
     if cs is None:
         cs = raw_system(mech, kcm, joints, support.links)
     branch = support.branch_links(mech.base)

@@ -303,6 +303,19 @@ class ForcesBalance:
 
 
 @dataclass(frozen=True)
+class MomentsBalance:
+    """Bodies each turning about one pin (`pins`) balanced by the straight chains' forces:
+    the chains' moments about the pins, a square matrix, are singular (its determinant
+    vanishes), so non-zero chain forces balance every body."""
+
+    pins: Tuple[str, ...]
+
+    def text(self) -> str:
+        return ("the chains' moments about " + ", ".join(self.pins)
+                + " balance (their determinant vanishes)")
+
+
+@dataclass(frozen=True)
 class JointsHold:
     """The constraint equations of `joints` hold (F = 0 on them)."""
 
@@ -323,7 +336,7 @@ class StressBalances:
 
 
 PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, LinesMeet, ForcesBalance,
-                     JointsHold, StressBalances]
+                     MomentsBalance, JointsHold, StressBalances]
 
 
 # ----------------------------------------------------------------------- the results

@@ -230,3 +230,125 @@ def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
             factors.append(poly.subs({syms[0]: f1, syms[1]: f2}))
     return ExplicitForm(poly, lets, tuple(factors), tuple(b.relation for b in bars), body,
                         reference, pin.joint, tuple(steps))
+
+
+# ------------------------------------------------------------ what stays implicit
+
+
+def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None):
+    """The singular configurations of a support of pins and struts that `explicit_form`
+    cannot close, as a system in the bodies' poses only (no force unknowns), after fact 1:
+
+    - every bar straight (|P_a P_b|² = s², the sign choices multiplied), every pin holding
+      (bodies pinned to the base are placed by their pin: their x, y are not unknowns), and
+      for each two-force step, the strut's line through the pin (one cross product);
+    - the balance, by what is left: one body on three bars (their lines meet in a point, or
+      are parallel: a 3 × 3 determinant — a three-legged platform, whose elimination is a
+      degree-6 forward kinematics) or k bodies each pinned once to the reference body and k
+      bars (the bars' moments about the pins: a k × k determinant).
+
+    A `chains.ChainSystem`, or None when the framework has another shape."""
+    from kcm_cli.kinematics.pose import Frames, cross
+    from kcm_cli.singular.chains import ChainSystem
+    from kcm_cli.singular.conditions import LinesMeet, MomentsBalance
+
+    fw = framework(mech, chains)
+    if fw is None:
+        return None
+    pins0, bars0 = fw
+    frames = Frames(mech, pose)
+    base = mech.base
+    # Bodies pinned to the base: their position follows from the pin.
+    place_subs = {}
+    for p in pins0:
+        if base in (p.a, p.b):
+            x = p.other(base)
+            spot = frames.rotate(x, p.on(x))
+            bx, by = p.on(base)
+            xs, ys = pose.xy(x)
+            place_subs[xs] = sympy.expand(bx - spot[0])
+            place_subs[ys] = sympy.expand(by - spot[1])
+
+    def world(body, point):
+        return sympy.Matrix([sympy.expand(e.subs(place_subs)) for e in frames.place(body, point)])
+
+    eqs: List[sympy.Expr] = []
+    for b in bars0:
+        d = world(b.b, b.pb) - world(b.a, b.pa)
+        d2 = trig_normal(d.dot(d))
+        from kcm_cli.singular.factors import sign_family
+
+        fam = sign_family(list(b.length.terms), deadline)
+        eqs.append(sympy.Mul(*[sympy.Add(d2, -sympy.expand(f ** 2)) for f in fam],
+                             evaluate=False) if len(fam) > 1 else sympy.expand(d2 - fam[0] ** 2))
+    for p in pins0:
+        if base not in (p.a, p.b):
+            eqs += [e for e in (trig_normal(u) for u in world(p.a, p.pa) - world(p.b, p.pb))
+                    if e != 0]
+    relations: List[PoseRelation] = []
+    reference, pins, bars, steps = base, list(pins0), list(bars0), []
+    while True:
+        red = two_force(reference, pins, bars)
+        if red is None:
+            break
+        gone = [b for b in bars if b not in red[2]][0]
+        new = [b for b in red[2] if b not in bars][0]
+        # The strut's line through the pin: its two ends and the pin's centre collinear.
+        a_ = world(reference, gone.on(reference))
+        p_ = world(new.a, new.pa)
+        o_ = world(new.b, new.pb)
+        eqs.append(trig_normal(cross(p_ - a_, o_ - a_)))
+        reference, pins, bars, step = red
+        steps.append(step)
+        relations.append(new.relation)
+    relations = [b.relation for b in bars0] + relations
+    bodies = sorted(({l for p in pins for l in (p.a, p.b)}
+                     | {l for b in bars for l in (b.a, b.b)}) - {reference})
+    order = {l: i for i, l in enumerate(pose.links)}
+    bodies.sort(key=order.get)
+    dirs = [(world(b.a, b.pa), world(b.b, b.pb)) for b in bars]
+    if len(bodies) == 1 and len(bars) == 3 and not pins:
+        (body,) = bodies
+        rows = []
+        for (pa, pb) in dirs:
+            w = pb - pa
+            rows.append([w[0], w[1], cross(pa, w)])
+        eqs.append(trig_normal(sympy.Matrix(rows).det(method="berkowitz")))
+        relations.append(LinesMeet(tuple(b.relation.joints for b in bars)))
+        shape = (f"{body} held by three straight chains (a three-legged platform: eliminating "
+                 "its pose needs the discriminant of a degree-6 forward kinematics)")
+    elif (len(bars) == len(bodies) and len(pins) == len(bodies)
+          and all(sum(body in (p.a, p.b) for p in pins) == 1 for body in bodies)
+          and all(reference in (p.a, p.b) for p in pins)):
+        mat = []
+        for body in bodies:
+            (pin,) = [p for p in pins if body in (p.a, p.b)]
+            c = world(body, pin.on(body))
+            row = []
+            for b, (pa, pb) in zip(bars, dirs):
+                w = pb - pa
+                m = 0
+                if b.a == body:
+                    m += cross(pa - c, w)
+                if b.b == body:
+                    m -= cross(pb - c, w)
+                row.append(m)
+            mat.append(row)
+        eqs.append(trig_normal(sympy.Matrix(mat).det(method="berkowitz")))
+        relations.append(MomentsBalance(tuple(p.joint for p in pins)))
+        shape = (f"{', '.join(bodies)} each turning about a pin and held by straight chains "
+                 "(eliminating their angles leaves the discriminant of a forward kinematics "
+                 "of degree 8 or more)")
+    else:
+        return None
+    eqs = [e.subs(place_subs) if place_subs else e for e in eqs]
+    unknowns = [u for l in dict.fromkeys(l for b in bars0 for l in (b.a, b.b))
+                if l != base for u in pose.of_link(l) if u not in place_subs]
+    for p in pins0:
+        for l in (p.a, p.b):
+            if l != base:
+                unknowns += [u for u in pose.of_link(l) if u not in place_subs and u not in unknowns]
+    unknowns = sorted(dict.fromkeys(unknowns), key=lambda u: pose.symbols.index(u))
+    reason = ("; ".join(steps + [shape]) if steps else shape) + \
+        f": left implicit, {len(eqs)} equations in {len(unknowns)} unknowns (the poses only)"
+    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations), reason)

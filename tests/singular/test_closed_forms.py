@@ -171,38 +171,3 @@ def test_watt2_file_design_is_off_every_factor_and_regular(watt2):
     assert min(abs(float(f.subs(subs))) for f in c.factors) > 1e-3
     nk = NumericKCM(compile_kcm(mech))
     assert _min_sigma_over_rocker(mech, nk, d0) > 1e-4
-
-
-@pytest.mark.parametrize("name", ["stephenson1"])
-def test_branching_chain_system_holds_at_oracle_construction(name):
-    """Supports with several branching links and pins (Stephenson I's input and output) get the
-    chains' system (struts, pins, balance; 12 equations instead of the raw 30): at a design
-    and configuration the independent oracle constructs with a self-stress on every joint,
-    the strut and pin equations vanish and the balance has a solution with every chain
-    force non-zero."""
-    import oracle as O
-
-    mech = load_mechanism(LITERATURE / f"{name}.yaml")
-    a = analyse(mech)
-    (c,) = [c for c in a.conditions if c.corank == 1 and len(c.support) == 7]
-    sysm = c.system
-    assert sysm is not None and len(sysm.equations) < 20
-    model = O.load(LITERATURE / f"{name}.yaml")
-    k = O.construct_singular_design(model, [j.name for j in mech.joints], seed=1, first=True)
-    assert k is not None
-    subs = {p.symbol: k.design[p.name] for p in mech.parameters}
-    subs.update({s: k.pose[s.name] for s in compile_kcm(mech).pose.symbols
-                 if s.name in k.pose})
-    lin = [u for u in sysm.unknowns if u.name.startswith(("mu_", "f_"))]
-    assert all(u in subs for u in sysm.unknowns if u not in lin)  # every pose from the oracle
-    rows = [sympy.expand(e.subs(subs)) for e in sysm.equations]
-    fixed = [r for r in rows if not r.free_symbols]
-    scale = max(1.0, max(abs(v) for v in k.design.values())) ** 4
-    assert max(abs(float(r)) for r in fixed) < 1e-8 * scale
-    linear = [r for r in rows if r.free_symbols]
-    A = np.array([[float(r.coeff(u)) for u in lin] for r in linear])
-    b = -np.array([float(r.subs({u: 0 for u in lin})) for r in linear])
-    x, *_ = np.linalg.lstsq(A, b, rcond=None)
-    assert np.max(np.abs(A @ x - b)) < 1e-8 * max(1.0, np.max(np.abs(b)))
-    mus = [v for u, v in zip(lin, x) if u.name.startswith("mu_")]
-    assert min(abs(m) for m in mus) > 1e-6

@@ -1,0 +1,235 @@
+"""Issue 9, item 2: the six-bars' all-joints components, eliminated by the structure
+(kcm_cli/singular/elimination.py), checked against facts that do not come from kcm.
+
+- Watt I (frame binary): the base holds coupler + output by the pin J3 and the crank only,
+  so the crank's line runs through J3 (two forces); the coupler then turns about J2 relative
+  to the output, held by the dyad J4-J5-J6 and the virtual bar J1-J3 — the pinned
+  resultant. Its polynomial is the facts' two-triangle condition (tests/literature/facts.py,
+  hand-derived, oracle-verified) exactly, at seeded random designs; a design solved onto a
+  factor lies on facts.watt1_all and has a configuration (placed by hand from the facts'
+  geometry, not from kcm's) where σ_min/σ_max of JF vanishes; the file design is off every
+  factor; the oracle's construction with a self-stress on every joint lies on a factor.
+- Stephenson I–III: left implicit (two pinned bodies, or a three-legged platform), but in
+  the poses only: the system vanishes at the oracle's constructed singular design and
+  configuration, and is not solvable at the file's regular design.
+"""
+from __future__ import annotations
+
+import math
+import random
+import sys
+
+import numpy as np
+import pytest
+import sympy
+
+from kcm_cli.io.loader import load_mechanism
+from kcm_cli.kinematics.kcm import compile_kcm
+from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.singular.analyse import analyse
+from kcm_cli.singular.conditions import Vanishes
+
+from paths import LITERATURE
+
+sys.path.insert(0, str(LITERATURE))
+sys.path.insert(0, str(LITERATURE.parent / "oracle"))
+
+import facts  # noqa: E402
+
+
+def _all(name):
+    mech = load_mechanism(LITERATURE / f"{name}.yaml")
+    a = analyse(mech)
+    (c,) = [c for c in a.conditions if c.corank == 1 and len(c.support) == 7]
+    return mech, c
+
+
+@pytest.fixture(scope="module")
+def watt1():
+    return _all("watt1")
+
+
+def _sym(mech, name):
+    return mech.parameter(name).symbol
+
+
+def _subs(mech, d):
+    return {p.symbol: d[p.name] for p in mech.parameters}
+
+
+def test_watt1_all_is_explicit(watt1):
+    mech, c = watt1
+    assert c.system is None and len(c.factors) == 4
+    (part,) = c.compact_form.parts
+    assert isinstance(part, Vanishes)
+    lets = {str(x.symbol): set(x.value.terms) for x in c.compact_form.let}
+    g, l1, l3, l4 = (_sym(mech, n) for n in ("g", "l1", "l3", "l4"))
+    assert lets == {"s1": {g, l1}, "s2": {l3, l4}}
+    assert "with s1 = g ± l1, s2 = l3 ± l4" in c.compact
+    assert "J0, J1 and J3 collinear" in c.reading
+    assert len(sympy.sstr(part.expr)) < 400  # the compact shape, not multiplied out
+
+
+def test_watt1_polynomial_is_the_two_triangle_condition(watt1):
+    """kcm's polynomial in (design, s1, s2) equals facts.two_triangle_condition with
+    triangles (b, c, s1), (p, q, s2) and offset κ − ω, up to one constant factor."""
+    mech, c = watt1
+    poly = c.compact_form.parts[0].expr
+    s1, s2 = (x.symbol for x in c.compact_form.let)
+    rng = random.Random(7)
+    ratios = []
+    for _ in range(6):
+        d = {p.name: rng.uniform(0.5, 3) if p.positive else rng.uniform(-3, 3)
+             for p in mech.parameters}
+        S1, S2 = rng.uniform(0.5, 4), rng.uniform(0.5, 4)
+        u = d["b"] ** 2 + d["c"] ** 2 - S1 ** 2
+        w = d["p"] ** 2 + d["q"] ** 2 - S2 ** 2
+        gam = d["kappa"] - d["omega"]
+        ref = (d["q"] ** 2 * d["p"] ** 2 * u * u + d["c"] ** 2 * d["b"] ** 2 * w * w
+               - 2 * d["b"] * d["c"] * d["p"] * d["q"] * u * w * math.cos(gam)
+               - 4 * (d["b"] * d["c"] * d["p"] * d["q"] * math.sin(gam)) ** 2)
+        # the facts' function, relative to its largest term, has the same zero set and sign
+        rel = facts.two_triangle_condition(d["b"], d["c"], S1, d["p"], d["q"], S2, gam)
+        assert math.copysign(1, rel) == math.copysign(1, ref)
+        val = float(poly.subs(_subs(mech, d)).subs({s1: S1, s2: S2}))
+        ratios.append(val / ref)
+    assert max(ratios) - min(ratios) < 1e-9 * abs(ratios[0]) and abs(ratios[0]) > 1e-9
+
+
+def _roots_in(mech, factor, design, name):
+    x = _sym(mech, name)
+    subs = {p.symbol: design[p.name] for p in mech.parameters if p.name != name}
+    poly = sympy.Poly(sympy.expand(factor.subs(subs)), x)
+    roots = np.roots([float(v) for v in poly.all_coeffs()])
+    return [r.real for r in roots if abs(r.imag) < 1e-9 and r.real > 0]
+
+
+def _watt1_configurations(d):
+    """Configurations of watt1.yaml with A0, B, O collinear and P-M-Q straight or folded,
+    placed from the facts' geometry (frames as in the file's comment), as pose dicts."""
+    out = []
+    E_out = np.array([d["c"], 0.0])
+    for s1 in (d["g"] + d["l1"], abs(d["g"] - d["l1"])):
+        x = (d["b"] ** 2 + d["c"] ** 2 - s1 ** 2) / (2 * d["b"] * d["c"])
+        if abs(x) > 1:
+            continue
+        for psi in (math.acos(x), -math.acos(x)):
+            # the coupler in the output's frame: turned by psi about E, B = E + R(psi)(-b, 0)
+            rot = np.array([[math.cos(psi), -math.sin(psi)], [math.sin(psi), math.cos(psi)]])
+            B_o = E_out + rot @ np.array([-d["b"], 0.0])
+            P_o = E_out + rot @ np.array([-d["p"] * math.cos(d["kappa"]),
+                                          d["p"] * math.sin(d["kappa"])])
+            Q_o = E_out + np.array([-d["q"] * math.cos(d["omega"]), d["q"] * math.sin(d["omega"])])
+            for xb in (d["l1"], -d["l1"]):
+                if abs(abs(xb - d["g"]) - s1) > 1e-9:
+                    continue
+                O = np.array([d["g"], 0.0])
+                th_o = math.atan2(0.0 - O[1], xb - O[0]) - math.atan2(B_o[1], B_o[0])
+                R = np.array([[math.cos(th_o), -math.sin(th_o)], [math.sin(th_o), math.cos(th_o)]])
+                B, P, Q = (O + R @ v for v in (B_o, P_o, Q_o))
+                pq = np.linalg.norm(Q - P)
+                u = (Q - P) / pq
+                for M in (P + d["l3"] * u, P - d["l3"] * u):
+                    if abs(np.linalg.norm(Q - M) - d["l4"]) > 1e-7 * max(1, d["l4"]):
+                        continue
+                    out.append({
+                        "input": (math.atan2(B[1], B[0]), 0.0, 0.0),
+                        "coupler": (th_o + psi, B[0], B[1]),
+                        "output": (th_o, O[0], O[1]),
+                        "link3": (math.atan2(*(M - P)[::-1]), P[0], P[1]),
+                        "link4": (math.atan2(*(Q - M)[::-1]), M[0], M[1])})
+    return out
+
+
+def _min_sigma(nk, d, poses):
+    best = 1.0
+    delta = nk.design_vector(d)
+    for pose in poses:
+        u = [pose[n.split("_", 1)[1]][{"theta": 0, "x": 1, "y": 2}[n.split("_", 1)[0]]]
+             for n in nk.kcm.pose.names]
+        if np.max(np.abs(nk.F(u, delta))) > 1e-8:
+            continue
+        best = min(best, nk.relative_sigma_min(u, delta))
+    return best
+
+
+def test_watt1_factor_designs_are_singular(watt1):
+    """Designs solved onto each factor (for l4) lie on facts.watt1_all and have a
+    configuration (A0, B, O collinear, the dyad straight or folded) with σ_min/σ_max ≈ 0."""
+    import cases
+
+    mech, c = watt1
+    d0 = cases.file_design("watt1.yaml")
+    nk = NumericKCM(compile_kcm(mech))
+    hits = 0
+    for f in c.factors:
+        for v in _roots_in(mech, f, d0, "l4"):
+            d = dict(d0, l4=v)
+            assert facts.watt1_all(d) < 1e-8
+            sig = _min_sigma(nk, d, _watt1_configurations(d))
+            assert sig < 1e-7, (v, sig)
+            hits += 1
+    assert hits >= 2
+
+
+def test_watt1_file_design_is_off_every_factor_and_regular(watt1):
+    import cases
+
+    mech, c = watt1
+    d0 = cases.file_design("watt1.yaml")
+    vals = [abs(float(f.subs(_subs(mech, d0)))) for f in c.factors]
+    assert min(vals) > 1e-2 * max(vals)
+    assert facts.watt1_all(d0) > 1e-3
+    nk = NumericKCM(compile_kcm(mech))
+    assert _min_sigma(nk, d0, _watt1_configurations(d0)) > 1e-4
+
+
+def test_watt1_oracle_construction_lies_on_a_factor(watt1):
+    """The oracle's design with a self-stress on all seven joints (only F and its
+    derivatives, no kcm result) makes one factor vanish, relative to its terms."""
+    import cases
+
+    mech, c = watt1
+    k = cases.construction("watt1.yaml", "all")
+    assert k is not None
+    subs = _subs(mech, k.design)
+    rel = []
+    for f in c.factors:
+        e = sympy.expand(f.subs(subs))
+        scale = sum(abs(float(t)) for t in sympy.Add.make_args(e)) or 1.0
+        rel.append(abs(float(e)) / scale)
+    assert min(rel) < 1e-9 and sorted(rel)[1] > 1e-4
+
+
+@pytest.mark.parametrize("name, unknowns", [("stephenson1", 2), ("stephenson2", 4),
+                                            ("stephenson3", 3)])
+def test_stephenson_systems_in_the_poses_only(name, unknowns):
+    """The implicit systems: poses only (no force unknowns), zero at the oracle's
+    constructed design and configuration with a self-stress on every joint."""
+    import cases
+
+    mech, c = _all(name)
+    sysm = c.system
+    assert sysm is not None and len(sysm.unknowns) == unknowns
+    assert len(sysm.equations) == unknowns + 1
+    assert all(u.name.startswith(("theta_", "x_", "y_")) for u in sysm.unknowns)
+    k = cases.construction(f"{name}.yaml", "all")
+    assert k is not None
+    subs = _subs(mech, k.design)
+    subs.update({s: k.pose[s.name] for s in compile_kcm(mech).pose.symbols})
+    scale = max(1.0, max(abs(v) for v in k.design.values())) ** 6
+    for e in sysm.equations:
+        assert abs(float(sympy.sympify(e).subs(subs))) < 1e-9 * scale
+
+
+@pytest.mark.parametrize("name", ["stephenson1", "stephenson2", "stephenson3"])
+def test_stephenson_systems_unsolvable_at_the_file_design(name):
+    """At the file's regular design (tests/oracle), no pose solves the system."""
+    import cases
+    import linesearch
+
+    mech, c = _all(name)
+    d0 = cases.file_design(f"{name}.yaml")
+    r = linesearch.system_residual(c.system.equations, c.system.unknowns, _subs(mech, d0),
+                                   {}, np.random.default_rng(3), tries=8)
+    assert r > 1e-4
