@@ -215,7 +215,9 @@ def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
     fib = fiber(mech, support.links, joints)
     ef = explicit_form(mech, support.chains, deadline)
     if ef is not None:
-        kept, dropped = screen(tidy(ef.factors))
+        # Distinct by construction (one per sign choice of the abbreviations): no tidy
+        # (its key multiplies every factor out).
+        kept, dropped = screen(list(ef.factors))
         lets = tuple(Let(sym, val) for sym, val in ef.lets)
         names = ", ".join(f"{'-'.join(r.joints)} ({sym})" for r, (sym, _) in
                           zip(ef.relations, ef.lets))

@@ -190,6 +190,17 @@ def pinned_polynomial(q, a, bars: Sequence[Tuple[Tuple, Tuple]],
     return sympy.Add(z2 * k1 ** 2, z1 * k2 ** 2, -2 * re * k1 * k2, -4 * im ** 2)
 
 
+def _vanishes_identically(e: sympy.Expr) -> bool:
+    """Whether e is 0 for every value of its symbols: evaluated at two fixed generic points
+    (40 digits; a non-zero polynomial vanishes at both only on a measure-zero set)."""
+    syms = sorted(e.free_symbols, key=sympy.default_sort_key)
+    for k in (0, 1):
+        at = {x: sympy.Rational(37 + 11 * i + 5 * k, 29 + 3 * i) for i, x in enumerate(syms)}
+        if abs(sympy.N(e.xreplace(at), 40)) > sympy.Float("1e-25"):
+            return False
+    return True
+
+
 def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
                   ) -> Optional[ExplicitForm]:
     """The closed form of a support of pins and struts, by facts 1 and 2; None when they
@@ -216,7 +227,7 @@ def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
     syms = tuple(sympy.Symbol(f"s{i}", positive=True) for i in (1, 2))
     poly = pinned_polynomial(pin.on(body), pin.on(reference),
                              [(b.on(body), b.on(reference)) for b in bars], syms)
-    if trig_normal(poly.subs({syms[0]: 1, syms[1]: 2})) == 0:
+    if _vanishes_identically(poly):
         return None  # degenerate geometry (a bar through the pin): no condition
     lets = tuple((sym, b.length) for sym, b in zip(syms, bars))
     from kcm_cli.singular.factors import sign_family
@@ -309,11 +320,14 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
     dirs = [(world(b.a, b.pa), world(b.b, b.pb)) for b in bars]
     if len(bodies) == 1 and len(bars) == 3 and not pins:
         (body,) = bodies
-        rows = []
-        for (pa, pb) in dirs:
-            w = pb - pa
-            rows.append([w[0], w[1], cross(pa, w)])
-        eqs.append(trig_normal(sympy.Matrix(rows).det(method="berkowitz")))
+        # Forces along the three lines balance iff det [w_i, cross(a_i − a_0, w_i)] = 0
+        # (moments about a point a_0 of the first line: its moment entry is 0). Left as the
+        # products it is (multiplying it out costs more than it helps a numerical solve).
+        a0 = dirs[0][0]
+        (w0, _), (w1, m1), (w2, m2) = [
+            (pb - pa, sympy.expand(cross(pa - a0, pb - pa))) for pa, pb in dirs]
+        eqs.append(sympy.Add(w0[0] * (w1[1] * m2 - w2[1] * m1),
+                             -w0[1] * (w1[0] * m2 - w2[0] * m1)))
         relations.append(LinesMeet(tuple(b.relation.joints for b in bars)))
         shape = (f"{body} held by three straight chains (a three-legged platform: eliminating "
                  "its pose needs the discriminant of a degree-6 forward kinematics)")
@@ -334,14 +348,13 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
                     m -= cross(pb - c, w)
                 row.append(m)
             mat.append(row)
-        eqs.append(trig_normal(sympy.Matrix(mat).det(method="berkowitz")))
+        eqs.append(sympy.Matrix(mat).det(method="berkowitz"))
         relations.append(MomentsBalance(tuple(p.joint for p in pins)))
         shape = (f"{', '.join(bodies)} each turning about a pin and held by straight chains "
                  "(eliminating their angles leaves the discriminant of a forward kinematics "
                  "of degree 8 or more)")
     else:
         return None
-    eqs = [e.subs(place_subs) if place_subs else e for e in eqs]
     unknowns = [u for l in dict.fromkeys(l for b in bars0 for l in (b.a, b.b))
                 if l != base for u in pose.of_link(l) if u not in place_subs]
     for p in pins0:
