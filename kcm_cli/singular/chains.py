@@ -32,6 +32,7 @@ class ChainSystem:
     unknowns: Tuple[sympy.Symbol, ...]
     relations: Tuple[PoseRelation, ...]
     reason: str
+    reading: str = ""  # the geometry in one sentence, when the builder knows it
 
 
 @dataclass(frozen=True)

@@ -196,6 +196,8 @@ def chain_reading(mech: Mechanism, chain) -> str:
     if len(joints) == 1:
         return f"{joints[0].name} takes a force through its centre" if rs else \
             f"{joints[0].name} takes a force normal to its slide"
+    if not ps and len(joints) == 2:
+        return f"the link {rs[0]}–{rs[1]} carries its force along {rs[0]} {rs[1]}"
     if not ps:
         return f"{'–'.join(rs)} straight or folded"
     slides = ("the guide" if len(ps) == 1 else "the guides") + " of " + ", ".join(ps)
@@ -219,20 +221,13 @@ def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
         # (its key multiplies every factor out).
         kept, dropped = screen(list(ef.factors))
         lets = tuple(Let(sym, val) for sym, val in ef.lets)
-        names = ", ".join(f"{'-'.join(r.joints)} ({sym})" for r, (sym, _) in
-                          zip(ef.relations, ef.lets))
-        frame = "" if ef.reference == mech.base else f" relative to {ef.reference}"
-        how = "".join(f"{s}; " for s in ef.steps)
         return Condition(
             id="support-" + "-".join(joints), corank=1, support=joints,
             loops=tuple(c.joints for c in support.chains), factors=tuple(kept),
             dropped=tuple(dropped), compact_form=Compact((Vanishes(ef.poly),), let=lets),
             pose_relations=ef.relations,
             codimension=kcm.p - kcm.c + 1 - max(fib, 0),
-            reading=(f"{how}the chains {names} are straight or folded, holding {ef.branch} "
-                     f"about {ef.pin}{frame}: eliminating its angle (the resultant of "
-                     "the two chains' conditions, linear in its cosine and sine) gives the "
-                     "polynomial"),
+            reading=ef.reading,
             notes=rest_note(mech, support.links) + (
                 "the chains' forces balance about the pivot whenever neither passes "
                 "through it",
@@ -246,9 +241,9 @@ def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
     branch = support.branch_links(mech.base)
     lines = "meeting in one point (or parallel)" if (len(branch) == 1 and len(
         support.chains) == 3) else "balancing"
-    reading = ("a self-stress loads the chains together: " +
-               "; ".join(chain_reading(mech, c) for c in support.chains) +
-               f"; their force lines {lines} on {', '.join(branch)}")
+    reading = cs.reading or ("a self-stress loads the chains together: "
+                             + "; ".join(chain_reading(mech, c) for c in support.chains)
+                             + f"; their force lines {lines} on {', '.join(branch)}")
     return Condition(id="support-" + "-".join(joints), corank=1, support=joints,
                      loops=tuple(c.joints for c in support.chains),
                      system=System(cs.equations, cs.unknowns, cs.reason),

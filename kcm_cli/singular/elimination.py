@@ -125,6 +125,7 @@ class ExplicitForm:
     reference: str
     pin: str
     steps: Tuple[str, ...]
+    reading: str
 
 
 def _sub(p, q):
@@ -190,6 +191,19 @@ def pinned_polynomial(q, a, bars: Sequence[Tuple[Tuple, Tuple]],
     return sympy.Add(z2 * k1 ** 2, z1 * k2 ** 2, -2 * re * k1 * k2, -4 * im ** 2)
 
 
+def bar_reading(b: Bar, sym: str = "") -> str:
+    """What one bar says: a virtual bar's collinearity, a chain straight or folded, a
+    single link's force along it."""
+    j = b.relation.joints
+    (x, y) = b.relation.ends
+    dist = f"|{x} {y}| = {sym}" if sym else f"|{x} {y}| = {b.length.lhs_text()}"
+    if x != j[0] or y != j[-1]:  # virtual: the chain's joints and a pin on one line
+        return f"the line of {'–'.join(j[:-1])} runs through {j[-1]} ({', '.join(j)} collinear, {dist})"
+    if len(j) == 2:
+        return f"the link {x}–{y} carries its force along {x} {y} ({dist})"
+    return f"{'–'.join(j)} is straight or folded ({dist})"
+
+
 def _vanishes_identically(e: sympy.Expr) -> bool:
     """Whether e is 0 for every value of its symbols: evaluated at two fixed generic points
     (40 digits; a non-zero polynomial vanishes at both only on a measure-zero set)."""
@@ -239,8 +253,13 @@ def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
             if deadline is not None:
                 deadline.check("the closed form of a pinned branching link")
             factors.append(poly.subs({syms[0]: f1, syms[1]: f2}))
+    parts = [bar_reading(b, str(sym)) for sym, b in zip(syms, bars)]
+    frame = "" if reference == mech.base else f" relative to {reference}"
+    reading = (f"{parts[0]} and {parts[1]}, {body} turning about {pin.joint}{frame}: "
+               "eliminating its angle (the resultant of the two distance conditions, linear "
+               "in its cosine and sine) gives the polynomial")
     return ExplicitForm(poly, lets, tuple(factors), tuple(b.relation for b in bars), body,
-                        reference, pin.joint, tuple(steps))
+                        reference, pin.joint, tuple(steps), reading)
 
 
 # ------------------------------------------------------------ what stays implicit
@@ -255,7 +274,8 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
       for each two-force step, the strut's line through the pin (one cross product);
     - the balance, by what is left: one body on three bars (their lines meet in a point, or
       are parallel: a 3 × 3 determinant — a three-legged platform, whose elimination is a
-      degree-6 forward kinematics) or k bodies each pinned once to the reference body and k
+      degree-6 forward kinematics; only after a two-force step: a platform on the base as it
+      stands is `chains.chain_system`'s) or k bodies each pinned once to the reference body and k
       bars (the bars' moments about the pins: a k × k determinant).
 
     A `chains.ChainSystem`, or None when the framework has another shape."""
@@ -319,6 +339,8 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
     bodies.sort(key=order.get)
     dirs = [(world(b.a, b.pa), world(b.b, b.pb)) for b in bars]
     if len(bodies) == 1 and len(bars) == 3 and not pins:
+        if not steps:
+            return None  # a three-legged platform as it stands: chains.chain_system's form
         (body,) = bodies
         # Forces along the three lines balance iff det [w_i, cross(a_i − a_0, w_i)] = 0
         # (moments about a point a_0 of the first line: its moment entry is 0). Left as the
@@ -331,6 +353,7 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
         relations.append(LinesMeet(tuple(b.relation.joints for b in bars)))
         shape = (f"{body} held by three straight chains (a three-legged platform: eliminating "
                  "its pose needs the discriminant of a degree-6 forward kinematics)")
+        balance = f"the three lines meet in one point (or are parallel): {body} balanced"
     elif (len(bars) == len(bodies) and len(pins) == len(bodies)
           and all(sum(body in (p.a, p.b) for p in pins) == 1 for body in bodies)
           and all(reference in (p.a, p.b) for p in pins)):
@@ -353,6 +376,14 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
         shape = (f"{', '.join(bodies)} each turning about a pin and held by straight chains "
                  "(eliminating their angles leaves the discriminant of a forward kinematics "
                  "of degree 8 or more)")
+        pj = [p.joint for p in pins]
+        if len(bodies) == 2 and all(set((b.a, b.b)) == set(bodies) for b in bars):
+            # The pair carries only its two pins' forces: along the line of the pins; each
+            # body's three forces then meet in one point, on that line.
+            balance = (f"the two lines meet on the line {pj[0]} {pj[1]} (or are parallel to "
+                       f"it): {' and '.join(bodies)} balanced")
+        else:
+            balance = f"their moments about {', '.join(pj)} balance"
     else:
         return None
     unknowns = [u for l in dict.fromkeys(l for b in bars0 for l in (b.a, b.b))
@@ -364,4 +395,5 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
     unknowns = sorted(dict.fromkeys(unknowns), key=lambda u: pose.symbols.index(u))
     reason = ("; ".join(steps + [shape]) if steps else shape) + \
         f": left implicit, {len(eqs)} equations in {len(unknowns)} unknowns (the poses only)"
-    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations), reason)
+    reading = "; ".join(bar_reading(b) for b in bars) + "; " + balance
+    return ChainSystem(tuple(eqs), tuple(unknowns), tuple(relations), reason, reading)
