@@ -66,7 +66,7 @@ def test_watt1_all_is_explicit(watt1):
     g, l1, l3, l4 = (_sym(mech, n) for n in ("g", "l1", "l3", "l4"))
     assert lets == {"s1": {g, l1}, "s2": {l3, l4}}
     assert "with s1 = g ± l1, s2 = l3 ± l4" in c.compact
-    assert "J0, J1 and J3 collinear" in c.reading
+    assert "J0, J1, J3 collinear" in c.reading and "J4–J5–J6 is straight or folded" in c.reading
     assert len(sympy.sstr(part.expr)) < 400  # the compact shape, not multiplied out
 
 
@@ -201,14 +201,24 @@ def test_watt1_oracle_construction_lies_on_a_factor(watt1):
     assert min(rel) < 1e-9 and sorted(rel)[1] > 1e-4
 
 
+READS = {  # the facts' geometry (facts.COMPONENTS[...]["all"].reading), in kcm's joint names
+    "stephenson1": ("J4–J5–J6 is straight or folded", "meet on the line J0 J3"),
+    "stephenson2": ("the line of J6–J5 runs through J0", "three lines meet in one point"),
+    "stephenson3": ("J6–J5–J4 straight or folded", "meeting in one point"),
+}
+
+
 @pytest.mark.parametrize("name, unknowns", [("stephenson1", 2), ("stephenson2", 4),
                                             ("stephenson3", 3)])
 def test_stephenson_systems_in_the_poses_only(name, unknowns):
     """The implicit systems: poses only (no force unknowns), zero at the oracle's
-    constructed design and configuration with a self-stress on every joint."""
+    constructed design and configuration with a self-stress on every joint; the reading
+    says the facts' geometry."""
     import cases
 
     mech, c = _all(name)
+    for phrase in READS[name]:
+        assert phrase in c.reading, (phrase, c.reading)
     sysm = c.system
     assert sysm is not None and len(sysm.unknowns) == unknowns
     assert len(sysm.equations) == unknowns + 1
