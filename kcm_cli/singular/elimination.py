@@ -70,6 +70,7 @@ class Bar:
     length: SignedSum
     relation: StraightChain
     end_joints: Tuple[str, str]  # the joints at pa and pb
+    virtual: bool = False  # a two-force step's bar: the chain's joints and a pin collinear
 
     def on(self, body: str):
         return self.pa if body == self.a else self.pb
@@ -160,13 +161,50 @@ def two_force(base: str, pins: List[Pin], bars: List[Bar]):
     jy, jb = bar.joint_on(y), bar.joint_on(base)
     joints = tuple(bar.relation.joints) + (pin.joint,)
     virtual = Bar(y, bar.on(y), x, pin.on(x), length,
-                  StraightChain(joints, (jy, pin.joint), length), (jy, pin.joint))
+                  StraightChain(joints, (jy, pin.joint), length), (jy, pin.joint), True)
     new_bars = [virtual if b is bar else b for b in bars]
     new_pins = [p for p in pins if p is not pin]
     step = (f"the two forces on the bodies held by {pin.joint} and the chain "
             f"{'-'.join(bar.relation.joints)} balance on one line: {jb}, {jy} and "
             f"{pin.joint} collinear")
-    return x, new_pins, new_bars, step
+    line = ((base, bar.on(base)), (y, bar.on(y)), (x, pin.on(x)))
+    return x, new_pins, new_bars, step, line
+
+
+def two_force_body(reference: str, pins: List[Pin], bars: List[Bar]):
+    """Statics fact 1 for one body: a body X (not the reference) joined to the rest by one
+    pin (to U) and one bar (to V) only carries two forces, so the bar's line runs through
+    the pin: X and its bar become a virtual bar V–U of length |P_X O_X| ± s (P_X the bar's
+    end on X, O_X the pin's centre). (reference, pins, bars, step, line) or None."""
+    for x in dict.fromkeys(l for b in bars for l in (b.a, b.b)):
+        if x == reference:
+            continue
+        xp = [p for p in pins if x in (p.a, p.b)]
+        xb = [b for b in bars if x in (b.a, b.b)]
+        if len(xp) != 1 or len(xb) != 1:
+            continue
+        pin, bar = xp[0], xb[0]
+        u, v = pin.other(x), bar.other(x)
+        if x in (u, v):
+            continue
+        arm = _distance(_sub(bar.on(x), pin.on(x)))
+        terms = tuple(t for t in (arm,) + bar.length.terms if t != 0)
+        length = SignedSum(terms)
+        jv = bar.joint_on(v)
+        joints = tuple(bar.relation.joints) + (pin.joint,)
+        virtual = Bar(v, bar.on(v), u, pin.on(u), length,
+                      StraightChain(joints, (jv, pin.joint), length), (jv, pin.joint), True)
+        step = (f"{x} carries two forces only ({pin.joint} and the chain "
+                f"{'-'.join(bar.relation.joints)}): {', '.join(joints)} collinear")
+        line = ((x, bar.on(x)), (v, bar.on(v)), (x, pin.on(x)))
+        return (reference, [p for p in pins if p is not pin],
+                [virtual if b is bar else b for b in bars], step, line)
+    return None
+
+
+def reduce_step(reference: str, pins: List[Pin], bars: List[Bar]):
+    """One two-force step (a body first, then the reference's), or None."""
+    return two_force_body(reference, pins, bars) or two_force(reference, pins, bars)
 
 
 def pinned_polynomial(q, a, bars: Sequence[Tuple[Tuple, Tuple]],
@@ -191,13 +229,30 @@ def pinned_polynomial(q, a, bars: Sequence[Tuple[Tuple, Tuple]],
     return sympy.Add(z2 * k1 ** 2, z1 * k2 ** 2, -2 * re * k1 * k2, -4 * im ** 2)
 
 
+def let_symbols(mech: Mechanism, n: int) -> Tuple[sympy.Symbol, ...]:
+    """n abbreviation symbols s1, s2, … — or, when the design already has such a parameter
+    name (a generated chain's s1), the first free family of t1, …, u1, …, s_1, …."""
+    taken = {p.name for p in mech.parameters} | {str(x) for p in mech.parameters
+                                                for x in getattr(p.symbol, "free_symbols", ())}
+    for fmt in ("s{}", "t{}", "u{}", "s_{}", "ell{}"):
+        names = [fmt.format(i) for i in range(1, n + 1)]
+        if not taken.intersection(names):
+            return tuple(sympy.Symbol(x, positive=True) for x in names)
+    k = 0
+    while True:
+        k += 1
+        names = [f"s{i}_{k}" for i in range(1, n + 1)]
+        if not taken.intersection(names):
+            return tuple(sympy.Symbol(x, positive=True) for x in names)
+
+
 def bar_reading(b: Bar, sym: str = "") -> str:
     """What one bar says: a virtual bar's collinearity, a chain straight or folded, a
     single link's force along it."""
     j = b.relation.joints
     (x, y) = b.relation.ends
     dist = f"|{x} {y}| = {sym}" if sym else f"|{x} {y}| = {b.length.lhs_text()}"
-    if x != j[0] or y != j[-1]:  # virtual: the chain's joints and a pin on one line
+    if b.virtual:  # the chain's joints and a pin on one line
         return f"the line of {'–'.join(j[:-1])} runs through {j[-1]} ({', '.join(j)} collinear, {dist})"
     if len(j) == 2:
         return f"the link {x}–{y} carries its force along {x} {y} ({dist})"
@@ -225,10 +280,10 @@ def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
     pins, bars = fw
     reference, steps = mech.base, []
     while True:
-        red = two_force(reference, pins, bars)
+        red = reduce_step(reference, pins, bars)
         if red is None:
             break
-        reference, pins, bars, step = red
+        reference, pins, bars, step, _ = red
         steps.append(step)
     bodies = {l for p in pins for l in (p.a, p.b)} | {l for b in bars for l in (b.a, b.b)}
     bodies.discard(reference)
@@ -238,7 +293,7 @@ def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
     pin = pins[0]
     if reference not in (pin.a, pin.b) or any(reference not in (b.a, b.b) for b in bars):
         return None
-    syms = tuple(sympy.Symbol(f"s{i}", positive=True) for i in (1, 2))
+    syms = let_symbols(mech, 2)
     poly = pinned_polynomial(pin.on(body), pin.on(reference),
                              [(b.on(body), b.on(reference)) for b in bars], syms)
     if _vanishes_identically(poly):
@@ -319,17 +374,14 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
     relations: List[PoseRelation] = []
     reference, pins, bars, steps = base, list(pins0), list(bars0), []
     while True:
-        red = two_force(reference, pins, bars)
+        red = reduce_step(reference, pins, bars)
         if red is None:
             break
-        gone = [b for b in bars if b not in red[2]][0]
         new = [b for b in red[2] if b not in bars][0]
         # The strut's line through the pin: its two ends and the pin's centre collinear.
-        a_ = world(reference, gone.on(reference))
-        p_ = world(new.a, new.pa)
-        o_ = world(new.b, new.pb)
+        a_, p_, o_ = (world(body, point) for body, point in red[4])
         eqs.append(trig_normal(cross(p_ - a_, o_ - a_)))
-        reference, pins, bars, step = red
+        reference, pins, bars, step, _ = red
         steps.append(step)
         relations.append(new.relation)
     relations = [b.relation for b in bars0] + relations
@@ -354,7 +406,7 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
         shape = (f"{body} held by three straight chains (a three-legged platform: eliminating "
                  "its pose needs the discriminant of a degree-6 forward kinematics)")
         balance = f"the three lines meet in one point (or are parallel): {body} balanced"
-    elif (len(bars) == len(bodies) and len(pins) == len(bodies)
+    elif (len(bars) >= len(bodies) and len(pins) == len(bodies)
           and all(sum(body in (p.a, p.b) for p in pins) == 1 for body in bodies)
           and all(reference in (p.a, p.b) for p in pins)):
         mat = []
@@ -371,13 +423,19 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
                     m -= cross(pb - c, w)
                 row.append(m)
             mat.append(row)
-        eqs.append(sympy.Matrix(mat).det(method="berkowitz"))
-        relations.append(MomentsBalance(tuple(p.joint for p in pins)))
+        if len(bars) == len(bodies):
+            eqs.append(sympy.Matrix(mat).det(method="berkowitz"))
+            relations.append(MomentsBalance(tuple(p.joint for p in pins)))
         shape = (f"{', '.join(bodies)} each turning about a pin and held by straight chains "
-                 "(eliminating their angles leaves the discriminant of a forward kinematics "
-                 "of degree 8 or more)")
+                 + ("(eliminating their angles leaves the discriminant of a forward "
+                    "kinematics of degree 8 or more)" if len(bars) == len(bodies) else
+                    "(more chains than angles: eliminating the angles leaves a resultant of "
+                    "several trigonometric equations)"))
         pj = [p.joint for p in pins]
-        if len(bodies) == 2 and all(set((b.a, b.b)) == set(bodies) for b in bars):
+        if len(bars) > len(bodies):
+            balance = ("more chains than bodies: non-zero forces balance them in every such "
+                       "configuration")
+        elif len(bodies) == 2 and all(set((b.a, b.b)) == set(bodies) for b in bars):
             # The pair carries only its two pins' forces: along the line of the pins; each
             # body's three forces then meet in one point, on that line.
             balance = (f"the two lines meet on the line {pj[0]} {pj[1]} (or are parallel to "

@@ -243,3 +243,34 @@ def test_stephenson_systems_unsolvable_at_the_file_design(name):
     r = linesearch.system_residual(c.system.equations, c.system.unknowns, _subs(mech, d0),
                                    {}, np.random.default_rng(3), tries=8)
     assert r > 1e-4
+
+
+def _relative(f, subs):
+    ts = [float(t.subs(subs)) for t in sympy.Add.make_args(sympy.expand(f))]
+    return abs(sum(ts)) / max(sum(abs(t) for t in ts), 1e-300)
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_chain_supports_explicit_at_oracle_construction(m):
+    """Chains of four-bars (tests/literature/generate.py; parameters named s1, s2, … of
+    their own): the two-loop supports are explicit (a rocker held by its two neighbours,
+    the far one a two-force link), their abbreviations do not take a parameter's name, and
+    the oracle's design with a self-stress on exactly that support makes a factor vanish
+    while the file's design does not."""
+    import cases
+    import generate
+    from kcm_cli.io.loader import load_mechanism_text
+
+    mech = load_mechanism_text(generate.fourbar_chain(m))
+    names = {p.name for p in mech.parameters}
+    multi = [c for c in analyse(mech).conditions if c.corank == 1 and len(c.loops) > 1]
+    explicit = [c for c in multi if c.system is None]
+    assert len(explicit) == m - 1
+    d0 = {p.symbol: p.value for p in mech.parameters}
+    for c in explicit:
+        assert not names.intersection(str(x.symbol) for x in c.compact_form.let)
+        k = cases.construction_support(f"gen:chain:{m}", tuple(c.support))
+        assert k is not None
+        subs = {p.symbol: k.design[p.name] for p in mech.parameters}
+        assert min(_relative(f, subs) for f in c.factors) < 1e-10
+        assert min(_relative(f, d0) for f in c.factors) > 1e-4
