@@ -37,6 +37,7 @@ import sympy
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.pose import trig_normal
 from kcm_cli.singular.conditions import PoseRelation, SignedSum, StraightChain
+from kcm_cli.singular.regions import pair_trig
 from kcm_cli.singular.statics import arms_along, is_centre
 from kcm_cli.singular.supports import Chain
 
@@ -221,8 +222,9 @@ def pinned_polynomial(q, a, bars: Sequence[Tuple[Tuple, Tuple]],
                    sympy.expand(w[1] * d[0] - w[0] * d[1]), w2, d2))
     (r1, i1, w1, d1), (r2, i2, w2, d2) = zs
     # z1 conj(z2) = (r1 r2 + i1 i2) + i (i1 r2 − r1 i2)
-    re = sympy.factor_terms(trig_normal(r1 * r2 + i1 * i2))
-    im = sympy.factor_terms(trig_normal(i1 * r2 - r1 * i2))
+    # cos a cos b + sin a sin b → cos(a − b): the offset of the two triangles, as one reads it
+    re = sympy.factor_terms(pair_trig(trig_normal(r1 * r2 + i1 * i2)))
+    im = sympy.factor_terms(pair_trig(trig_normal(i1 * r2 - r1 * i2)))
     z1 = sympy.factor_terms(w1) * sympy.factor_terms(d1)
     z2 = sympy.factor_terms(w2) * sympy.factor_terms(d2)
     k1, k2 = ks
