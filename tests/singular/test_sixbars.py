@@ -193,12 +193,8 @@ def test_watt1_oracle_construction_lies_on_a_factor(watt1):
     k = cases.construction("watt1.yaml", "all")
     assert k is not None
     subs = _subs(mech, k.design)
-    rel = []
-    for f in c.factors:
-        e = sympy.expand(f.subs(subs))
-        scale = sum(abs(float(t)) for t in sympy.Add.make_args(e)) or 1.0
-        rel.append(abs(float(e)) / scale)
-    assert min(rel) < 1e-9 and sorted(rel)[1] > 1e-4
+    rel = sorted(_relative(f, subs) for f in c.factors)
+    assert rel[0] < 1e-9 and rel[1] > 1e-4
 
 
 READS = {  # the facts' geometry (facts.COMPONENTS[...]["all"].reading), in kcm's joint names
