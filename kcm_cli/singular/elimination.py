@@ -25,7 +25,10 @@ eliminate the bodies' poses without a general elimination engine:
 
 `explicit_form` applies 1 as long as it can, then 2; where the support is left as another
 framework (two bodies each pinned to the base, or one body on three bars: a degree-6
-forward kinematics), it returns None and the chains' system of `chains.py` is used.
+forward kinematics), `reduced_system` states it in the poses only.
+
+(Over 400 lines: the framework model — pins, bars, the two-force steps — is shared by the
+closed form and by the implicit remainder, which must make the same steps.)
 """
 from __future__ import annotations
 
@@ -37,7 +40,7 @@ import sympy
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.pose import trig_normal
 from kcm_cli.singular.conditions import PoseRelation, SignedSum, StraightChain
-from kcm_cli.singular.regions import pair_trig
+from kcm_cli.singular.trig import pair_trig
 from kcm_cli.singular.statics import arms_along, is_centre
 from kcm_cli.singular.supports import Chain
 

@@ -270,3 +270,28 @@ def test_chain_supports_explicit_at_oracle_construction(m):
         subs = {p.symbol: k.design[p.name] for p in mech.parameters}
         assert min(_relative(f, subs) for f in c.factors) < 1e-10
         assert min(_relative(f, d0) for f in c.factors) > 1e-4
+
+
+def test_pair_trig_is_exact_and_reads_the_offset():
+    """singular/trig.py: the angle-sum identities read backwards, checked at seeded points;
+    a sum with nothing to pair is returned as it was."""
+    from kcm_cli.singular.trig import pair_trig
+
+    a, b, c = sympy.symbols("a b c", positive=True)
+    k, w = sympy.symbols("kappa omega")
+    sin, cos = sympy.sin, sympy.cos
+    cases = [
+        (a ** 2 - 2 * a * b * cos(k) * cos(w) - 2 * a * b * sin(k) * sin(w), cos(k - w)),
+        (3 * sin(k) * cos(w) - 3 * cos(k) * sin(w) + c, sin(k - w)),
+        (2 * c * cos(k) * cos(w) - 2 * c * sin(k) * sin(w) + sin(w) * cos(k), cos(k + w)),
+        (-a * sin(w) * cos(k) - a * sin(k) * cos(w), sin(k + w)),
+    ]
+    rng = random.Random(5)
+    for e, shape in cases:
+        r = pair_trig(e)
+        assert r.has(shape) and r != e
+        for _ in range(3):
+            at = {x: rng.uniform(-3, 3) for x in (k, w)} | {x: rng.uniform(0.5, 3) for x in (a, b, c)}
+            assert abs(float((r - e).subs(at))) < 1e-12
+    lone = a * cos(k) * cos(w) + b * sin(k) * sin(w)
+    assert pair_trig(lone) == lone
