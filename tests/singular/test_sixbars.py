@@ -295,3 +295,21 @@ def test_pair_trig_is_exact_and_reads_the_offset():
             assert abs(float((r - e).subs(at))) < 1e-12
     lone = a * cos(k) * cos(w) + b * sin(k) * sin(w)
     assert pair_trig(lone) == lone
+
+
+def test_chain_of_three_all_loops_system_at_oracle_construction():
+    """Three chained four-bars, all three loops loaded: two rockers pinned to the base on
+    three bars — left implicit in their two angles (3 equations), zero at the oracle's
+    design and configuration with a self-stress on every joint."""
+    import cases
+    import generate
+    from kcm_cli.io.loader import load_mechanism_text
+
+    mech = load_mechanism_text(generate.fourbar_chain(3))
+    (c,) = [c for c in analyse(mech).conditions if c.corank == 1 and c.system is not None]
+    assert len(c.support) == 10 and len(c.system.unknowns) == 2 and len(c.system.equations) == 3
+    k = cases.construction_support("gen:chain:3", tuple(c.support))
+    assert k is not None
+    subs = {p.symbol: k.design[p.name] for p in mech.parameters}
+    subs.update({s: k.pose[s.name] for s in compile_kcm(mech).pose.symbols})
+    assert max(abs(float(sympy.sympify(e).subs(subs))) for e in c.system.equations) < 1e-9
