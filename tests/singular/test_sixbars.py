@@ -313,3 +313,27 @@ def test_chain_of_three_all_loops_system_at_oracle_construction():
     subs = {p.symbol: k.design[p.name] for p in mech.parameters}
     subs.update({s: k.pose[s.name] for s in compile_kcm(mech).pose.symbols})
     assert max(abs(float(sympy.sympify(e).subs(subs))) for e in c.system.equations) < 1e-9
+
+
+def test_watt1_factor_designs_are_oracle_singular(watt1):
+    """No region qualifies Watt I's closed form (a real angle exists wherever it vanishes,
+    and every link then places): each design solved onto a factor is singular by the
+    independent oracle (tests/oracle: F and its derivatives only)."""
+    import cases
+    import oracle as O
+
+    mech, c = watt1
+    d0 = cases.file_design("watt1.yaml")
+    model = cases.model("watt1.yaml")
+    # The root nearest the file's l4: far roots can leave a C-space of one isolated point
+    # (|P Q| at its maximum equal to l4 − l3), singular but out of reach of sampling.
+    n = 0
+    for f in c.factors:
+        roots = _roots_in(mech, f, d0, "l4")
+        if not roots:
+            continue
+        v = min(roots, key=lambda r: abs(r - d0["l4"]))
+        ok, verdict = O.is_singular(model, dict(d0, l4=v), samples=600)
+        assert ok, (v, verdict.reason)
+        n += 1
+    assert n == len(c.factors)
