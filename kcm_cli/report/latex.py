@@ -17,7 +17,7 @@ from kcm_cli.report import names as _names
 from kcm_cli.singular.conditions import (AngleRelation, Compact, EveryDesign, ForcesBalance,
                                          Implicit, JointsHold, LinesMeet, MomentsBalance,
                                          RestAssembles,
-                                         SignedSum, SlideAtExtreme, StraightChain,
+                                         SignedSum, SlideAtExtreme, StraightChain, ThroughPin,
                                          StressBalances, Vanishes)
 
 
@@ -224,6 +224,11 @@ def relation(r, names: Dict, amp: str = "&") -> str:
         return (f"{_names.latex(r.expr, names)} {amp}= 0 \\qquad "
                 + _text(f"({r.joint} at its extreme: {r.centres[0]} and {r.centres[1]} face "
                         "each other across the slide)"))
+    if isinstance(r, ThroughPin):
+        ends = "\\,".join("\\mathrm{%s}" % _names.latex_escape(e) for e in r.ends)
+        arms = " \\pm ".join(_term(t, names) for t in r.length.terms)
+        return (f"\\lvert {ends} \\rvert {amp}= {arms} \\qquad "
+                + _text(f"(the line of {_chain(r.joints[:-1])} through {r.joints[-1]})"))
     if isinstance(r, StraightChain):
         ends = "\\,".join("\\mathrm{%s}" % _names.latex_escape(e) for e in r.ends)
         arms = " \\pm ".join(_term(t, names) for t in r.length.terms)

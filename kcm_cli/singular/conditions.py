@@ -280,6 +280,16 @@ class StraightChain:
 
 
 @dataclass(frozen=True)
+class ThroughPin(StraightChain):
+    """A two-force step: the line of the chain `joints[:-1]` runs through the pin
+    `joints[-1]`, and |ends[0] ends[1]| (chain end to pin) is ± `length`."""
+
+    def text(self) -> str:
+        return (f"the line of chain {'-'.join(self.joints[:-1])} through {self.joints[-1]}: "
+                f"|{self.ends[0]} {self.ends[1]}| = " + self.length.lhs_text())
+
+
+@dataclass(frozen=True)
 class LinesMeet:
     """The force lines of three straight chains on one link meet in a point (or are
     parallel): three forces in equilibrium."""
@@ -335,7 +345,8 @@ class StressBalances:
         return "lambda^T JF = 0 on the loaded links, |lambda| = 1"
 
 
-PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, LinesMeet, ForcesBalance,
+PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, ThroughPin, LinesMeet,
+                     ForcesBalance,
                      MomentsBalance, JointsHold, StressBalances]
 
 

@@ -39,7 +39,7 @@ import sympy
 
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.pose import trig_normal
-from kcm_cli.singular.conditions import PoseRelation, SignedSum, StraightChain
+from kcm_cli.singular.conditions import PoseRelation, SignedSum, StraightChain, ThroughPin
 from kcm_cli.singular.trig import pair_trig
 from kcm_cli.singular.statics import arms_along, is_centre
 from kcm_cli.singular.supports import Chain
@@ -165,7 +165,7 @@ def two_force(base: str, pins: List[Pin], bars: List[Bar]):
     jy, jb = bar.joint_on(y), bar.joint_on(base)
     joints = tuple(bar.relation.joints) + (pin.joint,)
     virtual = Bar(y, bar.on(y), x, pin.on(x), length,
-                  StraightChain(joints, (jy, pin.joint), length), (jy, pin.joint), True)
+                  ThroughPin(joints, (jy, pin.joint), length), (jy, pin.joint), True)
     new_bars = [virtual if b is bar else b for b in bars]
     new_pins = [p for p in pins if p is not pin]
     step = (f"the two forces on the bodies held by {pin.joint} and the chain "
@@ -197,7 +197,7 @@ def two_force_body(reference: str, pins: List[Pin], bars: List[Bar]):
         jv = bar.joint_on(v)
         joints = tuple(bar.relation.joints) + (pin.joint,)
         virtual = Bar(v, bar.on(v), u, pin.on(u), length,
-                      StraightChain(joints, (jv, pin.joint), length), (jv, pin.joint), True)
+                      ThroughPin(joints, (jv, pin.joint), length), (jv, pin.joint), True)
         step = (f"{x} carries two forces only ({pin.joint} and the chain "
                 f"{'-'.join(bar.relation.joints)}): {', '.join(joints)} collinear")
         line = ((x, bar.on(x)), (v, bar.on(v)), (x, pin.on(x)))
