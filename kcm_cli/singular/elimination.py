@@ -41,7 +41,7 @@ from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.pose import trig_normal
 from kcm_cli.singular.conditions import PoseRelation, SignedSum, StraightChain, ThroughPin
 from kcm_cli.singular.trig import pair_trig
-from kcm_cli.singular.statics import arms_along, is_centre
+from kcm_cli.singular.statics import arms_along, declared_order, is_centre
 from kcm_cli.singular.supports import Chain
 
 
@@ -103,7 +103,7 @@ def framework(mech: Mechanism, chains: Sequence[Chain]) -> Optional[Tuple[List[P
             pins.append(Pin(first.name, x, _xy(first.point_on(x)), y, _xy(first.point_on(y))))
             continue
         arms = arms_along(mech, c, closed=False)
-        lengths = tuple(a.length for a in arms if a.length != 0)
+        lengths = tuple(declared_order(mech, [a.length for a in arms if a.length != 0]))
         if not lengths or any(a.parallel is not None and sympy.simplify(a.parallel) != 0
                               for a in arms):
             return None
