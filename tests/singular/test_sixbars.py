@@ -337,3 +337,30 @@ def test_watt1_factor_designs_are_oracle_singular(watt1):
         assert ok, (v, verdict.reason)
         n += 1
     assert n == len(c.factors)
+
+
+def test_chain_of_two_factor_designs_are_oracle_singular():
+    """Two chained four-bars (a Watt II whose rocker arm is the parameter s1): a design on
+    each factor of the explicit both-loops condition (the root in c2 nearest the file's) is
+    singular by the oracle — the case the old abbreviation s1 got wrong."""
+    import cases
+    import generate
+    import oracle as O
+    from kcm_cli.io.loader import load_mechanism_text
+
+    mech = load_mechanism_text(generate.fourbar_chain(2))
+    (c,) = [c for c in analyse(mech).conditions
+            if c.corank == 1 and len(c.loops) > 1 and c.system is None]
+    model = cases.model("gen:chain:2")
+    d0 = oracle_design = O.design_dict(model, O.design_vector(model))
+    assert oracle_design == {p.name: p.value for p in mech.parameters}
+    n = 0
+    for f in c.factors:
+        roots = _roots_in(mech, f, d0, "c2")
+        if not roots:
+            continue
+        v = min(roots, key=lambda r: abs(r - d0["c2"]))
+        ok, verdict = O.is_singular(model, dict(d0, c2=v), samples=600)
+        assert ok, (v, verdict.reason)
+        n += 1
+    assert n >= 2
