@@ -38,8 +38,11 @@ from typing import List, Optional, Sequence, Tuple
 import sympy
 
 from kcm_cli.io.model import Mechanism
-from kcm_cli.kinematics.pose import trig_normal
-from kcm_cli.singular.conditions import PoseRelation, SignedSum, StraightChain, ThroughPin
+from kcm_cli.kinematics.pose import Frames, cross, trig_normal
+from kcm_cli.singular.chains import ChainSystem
+from kcm_cli.singular.conditions import (LinesMeet, MomentsBalance, PoseRelation, SignedSum,
+                                         StraightChain, ThroughPin)
+from kcm_cli.singular.factors import sign_family
 from kcm_cli.singular.trig import pair_trig
 from kcm_cli.singular.statics import arms_along, declared_order, is_centre
 from kcm_cli.singular.supports import Chain
@@ -304,8 +307,6 @@ def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
     if _vanishes_identically(poly):
         return None  # degenerate geometry (a bar through the pin): no condition
     lets = tuple((sym, b.length) for sym, b in zip(syms, bars))
-    from kcm_cli.singular.factors import sign_family
-
     families = [sign_family(list(b.length.terms)) for b in bars]
     factors = []
     for f1 in families[0]:
@@ -339,9 +340,6 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
       bars (the bars' moments about the pins: a k × k determinant).
 
     A `chains.ChainSystem`, or None when the framework has another shape."""
-    from kcm_cli.kinematics.pose import Frames, cross
-    from kcm_cli.singular.chains import ChainSystem
-    from kcm_cli.singular.conditions import LinesMeet, MomentsBalance
 
     fw = framework(mech, chains)
     if fw is None:
@@ -367,8 +365,6 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
     for b in bars0:
         d = world(b.b, b.pb) - world(b.a, b.pa)
         d2 = trig_normal(d.dot(d))
-        from kcm_cli.singular.factors import sign_family
-
         fam = sign_family(list(b.length.terms), deadline)
         eqs.append(sympy.Mul(*[sympy.Add(d2, -sympy.expand(f ** 2)) for f in fam],
                              evaluate=False) if len(fam) > 1 else sympy.expand(d2 - fam[0] ** 2))
