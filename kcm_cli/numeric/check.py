@@ -36,8 +36,10 @@ solver tolerance are relative to L).
 """
 from __future__ import annotations
 
+import heapq
 import itertools
 import math
+from dataclasses import dataclass, field, replace
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
@@ -48,6 +50,7 @@ from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
 from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 from kcm_cli.io.printing import ordered_sstr
+from kcm_cli.numeric.check_region import ConditionRegions, decide, nearest_inside
 from kcm_cli.numeric.check_result import CheckResult, ConditionCheck, Nearest, search_note
 from kcm_cli.numeric.check_system import check_system, pose_hint
 from kcm_cli.numeric.distance import (Fn, Space, canonical, first_order, is_linear, nearest_on,
@@ -63,9 +66,9 @@ VERIFY = 3  # candidates per condition verified numerically, nearest first
 
 
 def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
-                       ) -> Tuple[List[Nearest], bool]:
+                       ) -> Tuple[List[Nearest], List, bool]:
     """The nearest design on each of the condition's most promising factors, nearest
-    first; and whether every factor was looked at."""
+    first, the function each is on, and whether every factor was looked at."""
     fns = _equations(cond, space, by_name)
     fos = [first_order(f, space.x0, space) for f in fns]
     order = sorted(range(len(fns)), key=lambda k: fos[k])
@@ -73,7 +76,7 @@ def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
     chosen = [k for n, k in enumerate(order)
               if n < EXACT or (math.isfinite(lead) and fos[k] <= WITHIN * lead
                                and not is_linear(fns[k]))][:2 * EXACT]
-    cands: List[Nearest] = []
+    found = []
     done = True
     for n, k in enumerate(chosen):
         if n and work.stop():
@@ -84,10 +87,10 @@ def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
         x = space.x0.copy() if val == 0 else nearest_on([f], space, work)
         if x is None:
             continue
-        cands.append(Nearest(cond.id, ordered_sstr(f.expr, space.names), space.distance(x),
-                             space.as_dict(x), fos[k], val))
-    cands.sort(key=lambda c: c.distance)
-    return cands, done
+        found.append((Nearest(cond.id, ordered_sstr(f.expr, space.names), space.distance(x),
+                              space.as_dict(x), fos[k], val), f))
+    found.sort(key=lambda c: c[0].distance)
+    return [c for c, _ in found], [f for _, f in found], done
 
 
 def signed_sum_of(cond: Condition, space: Space):
@@ -226,38 +229,7 @@ def angle_relations(cond: Condition, design: Dict[str, float]):
     return out
 
 
-def region_holds(cond: Condition, design: Dict[str, float]) -> Optional[bool]:
-    """The condition's explicit `region` (when the analysis states one) at `design`: True
-    inside, False outside, None when there is none or its form is not one evaluated here
-    (a sequence of sympy relations in the design, or objects with `holds(design)`)."""
-    region = getattr(cond, "region", None)
-    if not region:
-        return None
-    items = region if isinstance(region, (list, tuple)) else (region,)
-    subs = {sympy.Symbol(k, real=True): v for k, v in design.items()}
-    for item in items:
-        if hasattr(item, "holds"):
-            ok = item.holds(design)
-        elif isinstance(item, sympy.Basic) and getattr(item, "is_Relational", False):
-            named = item.xreplace({s: sympy.Symbol(s.name, real=True) for s in item.free_symbols})
-            value = named.xreplace(subs)
-            if value.free_symbols:
-                return None
-            lhs, rhs = (float(sympy.N(value.lhs)), float(sympy.N(value.rhs)))
-            tol = 1e-9 * max(1.0, abs(lhs), abs(rhs))
-            ok = bool(sympy.Rel(lhs, rhs, value.rel_op)) or abs(lhs - rhs) <= tol
-        else:
-            return None
-        if ok is None:
-            return None
-        if not ok:
-            return False
-    return True
-
-
 def _verified(cand: Nearest, rz) -> Nearest:
-    from dataclasses import replace
-
     return replace(cand, realised=rz.found, residual=float(rz.residual),
                    sigma_min=None if math.isnan(rz.sigma) else float(rz.sigma),
                    pose=dict(rz.pose) if rz.found else {})
@@ -267,13 +239,17 @@ def _shorter(text: str, limit: int = 100) -> str:
     return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
-def _unrealised_note(cand: Nearest, rz, space: Space) -> str:
+def _unrealised_note(cand: Nearest, rz, space: Space, region: str = "") -> str:
+    """Why a candidate design is not singular: its region fails (`region` says how), or
+    the numerical search `rz` found no singular configuration with the support's stress."""
     where = (f"at distance {cand.distance:.6g}" if cand.distance > space.tol
              else "at this design")
     base = (f"{_shorter(cand.factor)} = 0 holds {where}, but no configuration there has a "
             "self-stress on its support")
     if rz is None:
-        return base + " (outside the condition's region)"
+        return base + f": outside its region, the rest cannot close there ({region})"
+    if region:
+        base += f" (its region is undecided: {region}; the numerical search found none)"
     if rz.rest_gap is not None and rz.rest_gap > 1e-6:
         return (base + f": in the support's singular configuration the rest cannot close "
                 f"(joint {rz.gap_joint} misses by {rz.rest_gap * space.L:.3g}, "
@@ -295,6 +271,172 @@ def compact_parts(cond: Condition) -> Tuple[str, ...]:
     return (tuple(p.text() for p in form.parts)
             + tuple(w.text() for w in getattr(form, "where", ())))
 
+
+@dataclass
+class _Row:
+    """One condition's candidates (nearest first) and what is known about them."""
+
+    cond: Condition
+    kind: str
+    cands: List[Nearest]
+    done: bool
+    note: str
+    hints: List[Dict[str, float]]
+    fns: List = field(default_factory=list)  # the function each factor candidate is on
+    regions: Optional[ConditionRegions] = None
+
+
+def _candidates(cond: Condition, space: Space, by_name, work: Work, verifier: "Verifier",
+                verify: bool) -> _Row:
+    """Step 1 of the module docstring for one condition."""
+    hints = []
+    if cond.witness is not None and cond.witness.found:
+        hints.append(dict(cond.witness.pose))
+    if work.stop():
+        return _Row(cond, "none", [], False, "not checked: the time budget ran out", hints)
+    if cond.factors or signed_sum_of(cond, space) is not None:
+        cands, fns, done = _factor_candidates(cond, space, by_name, work)
+        note = search_note(done, cands[0] if cands else None,
+                           "no real design on any factor was reached")
+        regions = (ConditionRegions(cond, space, by_name, verifier.pose_names())
+                   if verify and cond.regions else None)
+        return _Row(cond, "factors", cands, done, note, hints, fns, regions)
+    if cond.all_of:
+        # corank ≥ 2 lies inside its loops' conditions: one combination is enough
+        top = 2 if cond.corank == 1 or not verify else 1
+        cands, done = _all_of_candidates(cond, space, by_name, work, top=top)
+        note = search_note(done, cands[0] if cands else None,
+                           "no real design on the simultaneous set was reached")
+        return _Row(cond, "all_of", cands, done, note, hints)
+    if cond.system is not None:
+        cc, hint = check_system(cond, space, by_name, work,
+                                pose_names=verifier.pose_names(), probe=verifier.probe)
+        hints.insert(0, pose_hint(hint, verifier.pose_names()))
+        cands = [cc.nearest] if cc.nearest is not None else []
+        return _Row(cond, "system", cands, cc.complete, cc.note, hints)
+    return _Row(cond, "none", [], True, "the condition has no equations to evaluate", hints)
+
+
+class _Verification:
+    """Step 2 of the module docstring: candidates verified nearest first (a heap), until
+    the nearest realised corank-1 design is known. A factor candidate with regions is
+    decided by them (no search); one outside them brings in the nearest design on its
+    factor inside them. Others are searched numerically, `VERIFY` per condition."""
+
+    def __init__(self, rows: List[_Row], space: Space, work: Work, verifier: "Verifier"):
+        self.rows, self.space, self.work, self.verifier = rows, space, work, verifier
+        self.realised: Dict[int, Nearest] = {}
+        self.unrealised: Dict[int, Tuple[Nearest, str]] = {}
+        self.tries: Dict[int, int] = {}
+        self.complete = True
+        self.margin = math.inf
+        self.heap = []
+        self.items = {}
+        for n, row in enumerate(rows):
+            for k, c in enumerate(row.cands):
+                fn = row.fns[k] if k < len(row.fns) else None
+                self._push(n, k, c, fn, inside=False)
+
+    def _push(self, n, k, cand, fn, inside):
+        heapq.heappush(self.heap, (cand.distance, n, k))
+        self.items[(n, k)] = (cand, fn, inside)
+
+    def _accept(self, n: int, cand: Nearest) -> None:
+        self.realised[n] = cand
+        if self.rows[n].cond.corank == 1:
+            self.margin = min(self.margin, cand.distance)
+
+    def _reject(self, n: int, cand: Nearest, note: str) -> None:
+        if n not in self.unrealised:
+            self.unrealised[n] = (cand, note)
+
+    def run(self) -> "_Verification":
+        while self.heap:
+            dist, n, k = self.heap[0]
+            row = self.rows[n]
+            if n in self.realised or (row.cond.corank >= 2 and dist > self.space.tol):
+                heapq.heappop(self.heap)  # corank ≥ 2: inside its loops' conditions,
+                continue  # never nearer than they are
+            if dist > self.margin and row.cond.corank == 1:
+                break  # (left in the heap: `pending`)
+            if self.work.stop():
+                self.complete = False
+                break
+            heapq.heappop(self.heap)
+            cand, fn, inside = self.items[(n, k)]
+            if cand.realised and not inside:
+                self._accept(n, cand)
+                continue
+            regions = row.regions.at(fn, cand_x(self.space, cand)) if (
+                row.regions and fn is not None) else []
+            if regions:
+                self._by_regions(n, k, cand, fn, inside, regions)
+            else:
+                self._by_search(n, cand, row)
+        return self
+
+    def _by_regions(self, n, k, cand, fn, inside, regions) -> None:
+        row = self.rows[n]
+        ok, why = (True, "") if inside else decide(regions, cand_x(self.space, cand),
+                                                   self.work)
+        if ok:
+            rz = self.verifier.realise(row.cond, cand, row.hints)  # the configuration
+            self._accept(n, _verified(cand, rz) if rz.found else replace(cand, realised=True))
+            return
+        if ok is None:  # an implicit part undecided: the numerical search decides
+            self._by_search(n, cand, row, why)
+        else:
+            self._reject(n, replace(cand, realised=False),
+                         _unrealised_note(cand, None, self.space, why))
+        if inside:
+            return
+        x = nearest_inside(fn, row.regions.of(fn), self.space, self.work,
+                           at=cand_x(self.space, cand))
+        if x is not None:
+            y = x[0]
+            # inside its region by construction: realised (its configuration not yet known)
+            near = Nearest(cand.id, cand.factor, self.space.distance(y), self.space.as_dict(y),
+                           realised=True)
+            self._push(n, len(row.cands) + k, near, fn, inside=True)
+
+    def pending(self, n: int) -> Optional[Nearest]:
+        """The nearest candidate of condition n left in the heap that its region verified
+        (farther than the margin: its configuration not searched)."""
+        left = [self.items[(m, k)][0] for _, m, k in self.heap
+                if m == n and self.items[(m, k)][2]]
+        return min(left, key=lambda c: c.distance) if left else None
+
+    def _by_search(self, n, cand, row, region: str = "") -> None:
+        if self.tries.get(n, 0) >= VERIFY:
+            return
+        self.tries[n] = self.tries.get(n, 0) + 1
+        rz = self.verifier.realise(row.cond, cand, row.hints)
+        if rz.found:
+            self._accept(n, _verified(cand, rz))
+        else:
+            self._reject(n, _verified(cand, rz), _unrealised_note(cand, rz, self.space, region))
+
+
+def cand_x(space: Space, cand: Nearest) -> np.ndarray:
+    """A candidate's design as a vector."""
+    return np.array([cand.design[nm] for nm in space.names], float)
+
+
+def _condition_check(row: _Row, best: Optional[Nearest], un, verify: bool, space: Space
+                     ) -> ConditionCheck:
+    """Step 3: one condition's result from its verified (or unverified) nearest design."""
+    cond = row.cond
+    on = (best is not None and best.realised is not False and (best.realised or not verify)
+          and best.distance <= space.tol)
+    parts = [row.note] if row.note else []
+    if un is not None:
+        parts.append(un[1])
+        if best is None:
+            parts.append("no verified singular design on it was reached"
+                         + (f" within the first {VERIFY} candidates" if len(row.cands) > 1
+                            else ""))
+    return ConditionCheck(cond.id, cond.corank, row.kind, on, best, "; ".join(parts),
+                          row.done, un[0] if un else None, compact_parts(cond))
 
 
 def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
@@ -319,105 +461,32 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     x0 = resolve_design(mech, design).vector
     space = Space(mech, x0)
     by_name = {p.name: p.symbol for p in mech.parameters}
-    notes: List[str] = list(analysis.notes)
-    complete = analysis.complete
     work = Work(deadline)
     verifier = Verifier(mech, space, work, kcm)
-
-    # 1. Candidates, per condition.
-    rows = []  # (cond, kind, candidates, done, note, hints)
-    for cond in analysis.conditions:
-        hints = []
-        if cond.witness is not None and cond.witness.found:
-            hints.append(dict(cond.witness.pose))
-        if work.stop():
-            rows.append((cond, "none", [], False, "not checked: the time budget ran out", hints))
-        elif cond.factors or signed_sum_of(cond, space) is not None:
-            cands, done = _factor_candidates(cond, space, by_name, work)
-            note = search_note(done, cands[0] if cands else None,
-                               "no real design on any factor was reached")
-            rows.append((cond, "factors", cands, done, note, hints))
-        elif cond.all_of:
-            # corank ≥ 2 lies inside its loops' conditions: one combination is enough
-            top = 2 if cond.corank == 1 or not verify else 1
-            cands, done = _all_of_candidates(cond, space, by_name, work, top=top)
-            note = search_note(done, cands[0] if cands else None,
-                               "no real design on the simultaneous set was reached")
-            rows.append((cond, "all_of", cands, done, note, hints))
-        elif cond.system is not None:
-            cc, hint = check_system(cond, space, by_name, work,
-                                    pose_names=verifier.pose_names(), probe=verifier.probe)
-            hints.insert(0, pose_hint(hint, verifier.pose_names()))
-            cands = [cc.nearest] if cc.nearest is not None else []
-            rows.append((cond, "system", cands, cc.complete, cc.note, hints))
-        else:
-            rows.append((cond, "none", [], True, "the condition has no equations to evaluate",
-                         hints))
-
-    # 2. Verification, nearest candidates first, until the nearest realised one is known.
-    realised: Dict[int, Nearest] = {}
-    unrealised: Dict[int, Tuple[Nearest, str]] = {}
-    queue = sorted(((c.distance, n, k) for n, (cond, _, cands, _, _, _) in enumerate(rows)
-                    for k, c in enumerate(cands[:VERIFY])), key=lambda t: (t[0], t[1], t[2]))
-    margin = math.inf
-    for dist, n, k in (queue if verify else ()):
-        cond, _, cands, _, _, hints = rows[n]
-        if n in realised:
-            continue
-        if cond.corank >= 2 and dist > space.tol:
-            continue  # inside its loops' conditions: never nearer than they are
-        if dist > margin and cond.corank == 1:
-            break
-        if work.stop():
-            complete = False
-            break
-        cand = cands[k]
-        if cand.realised:
-            realised[n] = cand
-            if cond.corank == 1:
-                margin = min(margin, dist)
-            continue
-        inside = region_holds(cond, cand.design)
-        if inside is False:
-            if n not in unrealised:
-                unrealised[n] = (cand, _unrealised_note(cand, None, space))
-            continue
-        if inside:
-            from dataclasses import replace
-
-            realised[n] = replace(cand, realised=True)
-            if cond.corank == 1:
-                margin = min(margin, dist)
-            continue
-        rz = verifier.realise(cond, cand, hints)
-        if rz.found:
-            realised[n] = _verified(cand, rz)
-            if cond.corank == 1:
-                margin = min(margin, dist)
-        elif n not in unrealised:
-            unrealised[n] = (_verified(cand, rz), _unrealised_note(cand, rz, space))
-
-    # 3. The per-condition results.
+    rows = [_candidates(cond, space, by_name, work, verifier, verify)
+            for cond in analysis.conditions]
+    ver = _Verification(rows, space, work, verifier)
+    if verify:
+        ver.run()
     checks: List[ConditionCheck] = []
-    for n, (cond, kind, cands, done, note, _) in enumerate(rows):
-        un = unrealised.get(n)
-        if n in realised:
-            best = realised[n]
-        elif cands and n not in unrealised:
-            best = cands[0]  # not verified: farther than the margin (or corank ≥ 2)
+    for n, row in enumerate(rows):
+        un = ver.unrealised.get(n)
+        if n in ver.realised:
+            best = ver.realised[n]
+        elif ver.pending(n) is not None:
+            best = ver.pending(n)
+        elif row.cands and n not in ver.unrealised:
+            best = row.cands[0]  # not verified: farther than the margin (or corank ≥ 2)
         else:
             best = None
-        on = (best is not None and best.realised is not False and (best.realised or not verify)
-              and best.distance <= space.tol)
-        parts = [note] if note else []
-        if un is not None:
-            parts.append(un[1])
-            if best is None:
-                parts.append("no verified singular design on it was reached"
-                             + (f" within the first {VERIFY} candidates" if len(cands) > 1
-                                else ""))
-        checks.append(ConditionCheck(cond.id, cond.corank, kind, on, best, "; ".join(parts),
-                                     done, un[0] if un else None, compact_parts(cond)))
+        checks.append(_condition_check(row, best, un, verify, space))
+    return _result(analysis, space, checks, x0, analysis.complete and ver.complete, verify)
+
+
+def _result(analysis: Analysis, space: Space, checks: List[ConditionCheck], x0,
+            complete: bool, verify: bool) -> CheckResult:
+    """The verdict and margin from the per-condition checks."""
+    notes: List[str] = list(analysis.notes)
     complete = complete and all(c.complete for c in checks)
     verified = [c for c in checks if c.nearest is not None
                 and ((c.nearest.realised and c.corank == 1) or not verify)]

@@ -38,8 +38,11 @@ class SystemProblem:
     building it.
     """
 
-    def __init__(self, cond, space: Space, by_name, work: Work, pose_names=()):
-        sysm = cond.system
+    def __init__(self, sysm, space: Space, by_name, work: Work, pose_names=(),
+                 angles: Sequence[str] = ("theta_",)):
+        """`sysm` is a `System` (a condition's, or an implicit part of a region);
+        `pose_names` the unknowns' names that are pose parameters (those starting x_ or y_
+        are translations, in units of L); `angles` the name prefixes of angle unknowns."""
         self.space = space
         self.eqs = [canonical(e, by_name) for e in sysm.equations]
         self.unknowns = [canonical(u, by_name) for u in sysm.unknowns]
@@ -47,7 +50,8 @@ class SystemProblem:
         pose = set(pose_names)
         self.zunit = np.array([space.L if (u.name in pose and u.name[:2] in ("x_", "y_"))
                                else 1.0 for u in self.unknowns])
-        self.is_angle = np.array([u.name.startswith("theta_") for u in self.unknowns], bool)
+        self.is_angle = np.array([u.name.startswith(tuple(angles)) for u in self.unknowns],
+                                 bool)
         self.unit = np.concatenate([space.unit, self.zunit])
         allv = list(space.params) + list(self.unknowns)
         self._E = sympy.lambdify([allv], self.eqs, modules="numpy")
@@ -121,7 +125,7 @@ class SystemProblem:
 
 def fit_system(cond, space: Space, by_name, work: Work, pose_names=(), starts: int = 24):
     """(problem, z at δ0 in raw units or None, relative residual, finished)."""
-    problem = SystemProblem(cond, space, by_name, work, pose_names)
+    problem = SystemProblem(cond.system, space, by_name, work, pose_names)
     if not problem.ready:
         return problem, None, math.inf, False
     z_starts = _unknown_starts(cond, problem, space, starts)
@@ -149,7 +153,7 @@ def check_system(cond, space: Space, by_name, work: Work, starts: int = 24, pose
     if work.stop():
         return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False), None
     if probe is not None and is_raw(cond):
-        problem = SystemProblem(cond, space, by_name, work, pose_names)
+        problem = SystemProblem(cond.system, space, by_name, work, pose_names)
         rz = probe(cond, space.as_dict(space.x0))
         if rz.found:
             return ConditionCheck(cond.id, cond.corank, "system", True,
@@ -207,14 +211,23 @@ def _unknown_starts(cond, problem: SystemProblem, space: Space, starts: int
     return out
 
 
-def _fit_at_design(problem: SystemProblem, space: Space, z_starts: Sequence[np.ndarray],
-                   work: Work) -> Tuple[Optional[np.ndarray], float, bool]:
-    """The best least-squares fit of z̃ with δ held at δ0: (z̃, relative max |E|,
+def fit_at(problem: SystemProblem, xi, z_starts: Sequence[np.ndarray], work: Work
+           ) -> Tuple[Optional[np.ndarray], float]:
+    """The best least-squares fit of z̃ with the design held at ξ: (z̃, relative max |E|)."""
+    z, r, _ = _fit_at_design(problem, None, z_starts, work, xi)
+    return z, r
+
+
+def _fit_at_design(problem: SystemProblem, space: Optional[Space],
+                   z_starts: Sequence[np.ndarray], work: Work, xi=None
+                   ) -> Tuple[Optional[np.ndarray], float, bool]:
+    """The best least-squares fit of z̃ with δ held at δ0 (or at ξ): (z̃, relative max |E|,
     finished). Each fit's residual is measured with the equations normalised at the point
     it reached (a relative residual: the value of each equation over its gradient)."""
     from scipy.optimize import least_squares
 
-    n, xi0 = problem.n, space.xi0
+    n = problem.n
+    xi0 = space.xi0 if xi is None else np.asarray(xi, float)
 
     def w_of(z):
         return np.concatenate([xi0, z])
