@@ -7,17 +7,19 @@ the mechanism has, at that design, a configuration u with
 
 every joint of S carrying part of λ — the support in its singular configuration AND the
 rest of the mechanism closed around it (a loop's factor vanishes, but the other dyad may
-not reach). `realise` searches for one, in three stages, all seeded (one long search kept
-in one module on purpose: the stages share their starts and screens; splitting
-`realise` into its stages is a to-do):
+not reach). `realise` searches for one, in stages, all seeded (`_Search` holds what they share:
+the scaling, the support's rows and columns, the ties of its angles, the best point):
 
-1. the support alone: F = 0 on S's rows and the self-stress on S, from random starts
+0. the hints (partial poses, e.g. the fit of the condition's implicit system), the rest
+   assembled around them (`_Search.from_hints`);
+
+1. the support alone (`_Search.from_support`): F = 0 on S's rows and the self-stress on S, from random starts
    (angles uniform, translations solved linearly), over the links S touches — the
    support's singular configurations;
-2. the rest around each of them: F = 0 on the other links with the support's held (least
+2. the rest around each of them (`_Search._rest_around`): F = 0 on the other links with the support's held (least
    squares; its smallest residual is how far the rest is from closing), then the whole
    system from there;
-3. the whole system from assembled configurations of the whole mechanism (C-space points
+3. the whole system (`_Search.from_whole`) from assembled configurations of the whole mechanism (C-space points
    with the smallest σ of S's rows first).
 
 Scale-free: translations in units of L (the RMS of the design's lengths), each row of F
@@ -272,81 +274,112 @@ def _loaded(num, rows, lam) -> bool:
     return all(math.sqrt(v) > LOADED for v in share.values())
 
 
-def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int = 0,
-            work: Optional[Work] = None, support_starts: int = 8, rest_starts: int = 4,
-            whole_starts: int = 12, hints: Sequence[Dict[str, float]] = (),
-            angles: Sequence[Tuple[str, Optional[str], float, float]] = ()) -> Realisation:
-    """Search for a singular configuration with its self-stress on `support` at the design
-    `delta` (module docstring). `hints` are partial poses ({pose name: value}, e.g. the
-    unknowns of the condition's implicit system fitted at this design, or its witness)
-    tried first: the hinted columns held, the others assembled, then the whole system.
-    `angles` are the condition's angle relations θ_link = θ_other + offset + n·period
-    (`other` None: the base), (link, other, offset, period) at this design: the starts of
-    stage 1 obey them (random n)."""
-    delta = np.asarray(delta, float)
-    kcm = num.kcm
-    mech: Mechanism = kcm.mechanism
-    units = Units(num, delta, L)
-    sup = set(support)
-    rows = [i for i, (jn, _) in enumerate(kcm.rows) if jn in sup]
-    if not rows:
-        return Realisation(False, math.inf, math.nan)
-    links = set()
-    for jn in sup:
-        links.update(mech.joint(jn).links)
-    names = kcm.pose.names
-    scols = np.array([kcm.pose.link_of(s) in links for s in kcm.pose.symbols], bool)
-    allc = np.ones(num.p, bool)
-    everything = list(range(num.c))
-    rng = np.random.default_rng(seed)
-    amask = angle_mask(num)
-    best = (math.inf, None, math.nan)  # (residual, u, sigma)
-    best_lam = {}
-    gap, gap_joint, support_found = None, None, False
+class _Search:
+    """The state one `realise` call shares between its stages: the design, the scaling,
+    the support's rows and columns, its ties (angle constraints), the seeded generator and
+    the best point reached so far."""
 
-    def raw_stress(lam):
-        raw = np.asarray(lam, float) / units.row[rows]
+    def __init__(self, num: NumericKCM, delta, support: Sequence[str], L: float, seed: int,
+                 work: Optional[Work], angles):
+        self.num, self.L, self.work = num, L, work
+        self.delta = delta = np.asarray(delta, float)
+        kcm = self.kcm = num.kcm
+        mech: Mechanism = kcm.mechanism
+        self.units = Units(num, delta, L)
+        sup = set(support)
+        self.rows = [i for i, (jn, _) in enumerate(kcm.rows) if jn in sup]
+        links = set()
+        for jn in sup:
+            links.update(mech.joint(jn).links)
+        self.names = kcm.pose.names
+        self.scols = np.array([kcm.pose.link_of(s) in links for s in kcm.pose.symbols], bool)
+        self.allc = np.ones(num.p, bool)
+        self.everything = list(range(num.c))
+        self.rng = np.random.default_rng(seed)
+        self.amask = angle_mask(num)
+        self.best = (math.inf, None, math.nan)  # (residual, u, sigma)
+        self.best_lam = {}
+        self.gap, self.gap_joint, self.support_found = None, None, False
+        self.theta = {kcm.pose.link_of(s): k for k, s in enumerate(kcm.pose.symbols)
+                      if self.amask[k]}
+        self.ties = self._ties(mech, sup, angles)
+        self.whole = bool(self.scols.all()) and len(self.rows) == num.c
+        self.rest = ~self.scols
+        rows = set(self.rows)
+        self.rest_rows = [i for i in self.everything if i not in rows]
+
+    def _ties(self, mech, sup, angles):
+        """Angle constraints θ_a = θ_b + c + n·period (b None: the base): the condition's
+        angle relations and the support's P joints (parallel slides: the dir row)."""
+        subs = dict(zip(mech.design_symbols, [float(v) for v in self.delta]))
+        ties = [(a, None if (b is None or b == mech.base) else b, c, per)
+                for a, b, c, per in angles]
+        for jn in sup:
+            j = mech.joint(jn)
+            if j.type is JointType.P:
+                ang = [math.atan2(*reversed([complex(sympy.sympify(e).xreplace(subs).evalf()).real
+                                             for e in d])) for d in j.directions]
+                plus = None if j.plus == mech.base else j.plus
+                minus = None if j.minus == mech.base else j.minus
+                if plus is None:
+                    plus, minus, ang = minus, None, ang[::-1]
+                ties.append((plus, minus, ang[1] - ang[0], math.pi))
+        return [t for t in ties if t[0] in self.theta and (t[1] is None or t[1] in self.theta)]
+
+    # ------------------------------------------------------------------ bookkeeping
+
+    def stop(self) -> bool:
+        return self.work is not None and self.work.stop()
+
+    def raw_stress(self, lam):
+        kcm, rows = self.kcm, self.rows
+        raw = np.asarray(lam, float) / self.units.row[rows]
         raw = raw / max(float(np.linalg.norm(raw)), 1e-300)
         return {f"lambda_{kcm.rows[i][0]}_{kcm.rows[i][1]}": float(v) for i, v in zip(rows, raw)}
 
-    def accept(ss, z, err):
-        nonlocal best, best_lam
+    def accept(self, ss, z, err) -> bool:
+        """Keep the best point; whether z is a realised singular configuration."""
         u = ss.u_of(z)
-        if err < best[0]:
-            best = (err, u, math.nan)
-            best_lam = raw_stress(z[ss.nc:])
+        if err < self.best[0]:
+            self.best = (err, u, math.nan)
+            self.best_lam = self.raw_stress(z[ss.nc:])
         if err > RESIDUAL:
             return False
-        sig = _scaled_sigma(num, delta, units, u)
-        best = (err, u, sig) if err <= best[0] else best
-        return sig <= SIGMA and _loaded(num, rows, z[ss.nc:])
+        sig = _scaled_sigma(self.num, self.delta, self.units, u)
+        self.best = (err, u, sig) if err <= self.best[0] else self.best
+        return sig <= SIGMA and _loaded(self.num, self.rows, z[ss.nc:])
 
-    def done(u, err):
-        sig = _scaled_sigma(num, delta, units, u)
-        pose = {n: float(v) for n, v in zip(names, wrap_pose(u, amask))}
-        return Realisation(True, err, sig, pose, gap, gap_joint, True, best_lam)
+    def done(self, u, err) -> Realisation:
+        sig = _scaled_sigma(self.num, self.delta, self.units, u)
+        pose = {n: float(v) for n, v in zip(self.names, wrap_pose(u, self.amask))}
+        return Realisation(True, err, sig, pose, self.gap, self.gap_joint, True, self.best_lam)
 
-    theta = {kcm.pose.link_of(s): k for k, s in enumerate(kcm.pose.symbols) if amask[k]}
-    # Angle constraints θ_a = θ_b + c + n·period (b None: the base): the condition's angle
-    # relations and the support's P joints (parallel slides: the dir row).
-    subs = dict(zip(mech.design_symbols, [float(v) for v in delta]))
-    ties = [(a, None if (b is None or b == mech.base) else b, c, per)
-            for a, b, c, per in angles]
-    for jn in sup:
-        j = mech.joint(jn)
-        if j.type is JointType.P:
-            ang = [math.atan2(*reversed([complex(sympy.sympify(e).xreplace(subs).evalf()).real
-                                         for e in d])) for d in j.directions]
-            plus = None if j.plus == mech.base else j.plus
-            minus = None if j.minus == mech.base else j.minus
-            if plus is None:
-                plus, minus, ang = minus, None, ang[::-1]
-            ties.append((plus, minus, ang[1] - ang[0], math.pi))
-    ties = [t for t in ties if t[0] in theta and (t[1] is None or t[1] in theta)]
+    def failed(self) -> Realisation:
+        err, u, sig = self.best
+        pose = {} if u is None else {n: float(v) for n, v in
+                                     zip(self.names, wrap_pose(u, self.amask))}
+        return Realisation(False, err, sig, pose, self.gap, self.gap_joint, self.support_found,
+                           self.best_lam)
 
-    def related_angles(r, ns=None):
+    def solve_from(self, u) -> Optional[Realisation]:
+        """The whole singular system from u (λ from the SVD of the support's rows)."""
+        ss = StressSystem(self.num, self.delta, self.units, self.rows, self.allc, u)
+        z, err = _solve(ss, np.concatenate([u / self.units.col, ss.start_lambda(u)]))
+        return self.done(ss.u_of(z), err) if self.accept(ss, z, err) else None
+
+    def support_sigma(self, u, cols=None) -> float:
+        """σ_min/σ_max of the support's rows of the scaled JF at u (on `cols`)."""
+        J = (self.num.J(u, self.delta) / self.units.row[:, None]) * self.units.col
+        J = J[self.rows] if cols is None else J[np.ix_(self.rows, cols)]
+        sv = np.linalg.svd(J, compute_uv=False)
+        return float(sv[-1] / max(sv[0], 1e-300)) if len(sv) >= len(self.rows) else 0.0
+
+    # ---------------------------------------------------------------------- starts
+
+    def related_angles(self, r, ns=None):
         """Angles obeying the ties, propagated from the base (n random, or `ns`; random
         seeds for links no tie reaches)."""
+        ties, theta, rng = self.ties, self.theta, self.rng
         known = {}
         pending = list(ties)
         order = {t: k for k, t in enumerate(ties)}
@@ -371,94 +404,55 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
             r[theta[link]] = v
         return r
 
-    def random_u(cols, eq, u=None, related=False):
+    def random_pose(self):
+        num = self.num
+        return np.where(self.amask, self.rng.uniform(-math.pi, math.pi, num.p),
+                        self.rng.normal(0.0, self.L, num.p))
+
+    def random_u(self, cols, eq, u=None, related=False):
         """Random angles and linearly solved translations on `cols` (the rest of `u`
         kept); with `related`, the angles obey the ties (random n)."""
-        r = np.where(amask, rng.uniform(-math.pi, math.pi, num.p), rng.normal(0.0, L, num.p))
-        if related and ties:
-            r = related_angles(r)
+        r = self.random_pose()
+        if related and self.ties:
+            r = self.related_angles(r)
         u = r if u is None else np.where(cols, r, u)
-        return _linear_translations(num, u, delta, cols, eq)
+        return _linear_translations(self.num, u, self.delta, cols, eq)
 
-    def stop():
-        return work is not None and work.stop()
-
-    whole = bool(scols.all()) and len(rows) == num.c
-    if whole:
-        support_starts = max(support_starts, 24)  # no rest to close: more starts instead
-    rest = ~scols
-    rest_rows = [i for i in everything if i not in set(rows)]
-    found_cfg: List[np.ndarray] = []
-    # Stage 0: the hints.
-    index = {n: k for k, n in enumerate(names)}
-    for hint in hints:
-        if stop():
-            break
-        held = np.zeros(num.p, bool)
-        u = random_u(allc, everything)
-        for n, v in hint.items():
-            if n in index:
-                held[index[n]] = True
-                u[index[n]] = v
-        # The rest assembled around the held columns from several starts (it may close
-        # on several branches), the smallest σ of the support's rows first.
-        tries = []
-        for t in range(12 if held.any() and (~held).any() else 1):
-            if stop():
-                break
-            v = u.copy()
-            if held.any() and (~held).any():
-                v = random_u(~held, everything, v)
-                v, res = _assemble(num, delta, units, v, ~held, everything)
-            else:
-                res = 0.0
-            J = (num.J(v, delta) / units.row[:, None]) * units.col
-            sv = np.linalg.svd(J[rows], compute_uv=False)
-            sig = float(sv[-1] / max(sv[0], 1e-300)) if len(sv) >= len(rows) else 0.0
-            tries.append((res + sig, t, v))
-        tries.sort(key=lambda s: (s[0], s[1]))
-        for _, _, v in tries[:3]:
-            ss = StressSystem(num, delta, units, rows, allc, v)
-            z, err = _solve(ss, np.concatenate([v / units.col, ss.start_lambda(v)]))
-            if accept(ss, z, err):
-                return done(ss.u_of(z), err)
-    # Stages 1 and 2: the support alone, then the rest around each new configuration.
-    def branch_starts():
+    def branch_starts(self):
         """Every choice of the ties' n (up to 128): angles set, translations solved
         linearly; those whose support closes best first (a loop's singular configuration
         closes on few of the branches)."""
         import itertools
 
+        ties, num, rows = self.ties, self.num, self.rows
         if not ties or len(ties) > 7:
             return []
         scored = []
-        base = np.where(amask, rng.uniform(-math.pi, math.pi, num.p), rng.normal(0.0, L, num.p))
+        base = self.random_pose()
         for ns in itertools.product((0, 1), repeat=len(ties)):
-            r = related_angles(base.copy(), ns)
-            u = _linear_translations(num, r, delta, scols, rows)
-            res = float(np.max(np.abs(num.F(u, delta)[rows] / units.row[rows])))
+            r = self.related_angles(base.copy(), ns)
+            u = _linear_translations(num, r, self.delta, self.scols, rows)
+            res = float(np.max(np.abs(num.F(u, self.delta)[rows] / self.units.row[rows])))
             scored.append((res, len(scored), u))
         scored.sort(key=lambda s: (s[0], s[1]))
         return [u for _, _, u in scored[:4]]
 
-    def stage1_starts():
+    def stage1_starts(self, support_starts: int):
         """The best branches of the ties; two random starts; then assembled configurations
         of the support, smallest σ of its rows first (its singular configurations are where
         that σ vanishes); then the other random starts."""
-        for u0 in branch_starts():
+        related = bool(self.ties)
+        for u0 in self.branch_starts():
             yield u0
         for t in range(min(2, support_starts)):
-            yield random_u(scols, rows, related=bool(ties))
+            yield self.random_u(self.scols, self.rows, related=related)
         samples = []
         for t in range(2 * support_starts):
-            if stop():
+            if self.stop():
                 return
-            u0 = random_u(scols, rows, related=bool(ties) and t % 4 != 3)
-            u0, res = _assemble(num, delta, units, u0, scols, rows)
-            Js = ((num.J(u0, delta) / units.row[:, None]) * units.col)[np.ix_(rows, scols)]
-            sv = np.linalg.svd(Js, compute_uv=False)
-            sig = float(sv[-1] / max(sv[0], 1e-300)) if len(sv) >= len(rows) else 0.0
-            samples.append((res + sig, t, u0))
+            u0 = self.random_u(self.scols, self.rows, related=related and t % 4 != 3)
+            u0, res = _assemble(self.num, self.delta, self.units, u0, self.scols, self.rows)
+            samples.append((res + self.support_sigma(u0, self.scols), t, u0))
             if t == 7:
                 # the best of the first eight first, the rest after
                 samples.sort(key=lambda s: (s[0], s[1]))
@@ -467,64 +461,135 @@ def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int 
         for _, _, u0 in samples[:support_starts // 2]:
             yield u0
         for t in range(2, support_starts):
-            yield random_u(scols, rows, related=bool(ties) and t % 4 != 3)
+            yield self.random_u(self.scols, self.rows, related=related and t % 4 != 3)
 
-    for u0 in stage1_starts():
-        if stop():
-            break
-        ss = StressSystem(num, delta, units, rows, scols, u0, eq_rows=rows)
-        z0 = np.concatenate([u0[scols] / units.col[scols], ss.start_lambda(u0)])
-        z, err = _solve(ss, z0)
-        if whole:
-            if accept(ss, z, err):
-                return done(ss.u_of(z), err)
-            continue
-        if not (err <= RESIDUAL and _loaded(num, rows, z[ss.nc:])):
-            continue
-        u_s, lam = ss.u_of(z), z[ss.nc:]
-        if any(np.max(np.abs(_diff(u_s, v, amask) / units.col)) <= 1e-6 for v in found_cfg):
-            continue
-        found_cfg.append(u_s)
-        support_found = True
-        for _ in range(rest_starts if rest.any() else 1):
-            if stop():
+    # ---------------------------------------------------------------------- stages
+
+    def from_hints(self, hints) -> Optional[Realisation]:
+        """Stage 0: each hint's columns held, the rest assembled around them from several
+        starts (it may close on several branches), smallest σ of the support's rows first,
+        then the whole system."""
+        num, delta, units = self.num, self.delta, self.units
+        index = {n: k for k, n in enumerate(self.names)}
+        for hint in hints:
+            if self.stop():
+                break
+            held = np.zeros(num.p, bool)
+            u = self.random_u(self.allc, self.everything)
+            for n, v in hint.items():
+                if n in index:
+                    held[index[n]] = True
+                    u[index[n]] = v
+            partial = held.any() and (~held).any()
+            tries = []
+            for t in range(12 if partial else 1):
+                if self.stop():
+                    break
+                v = u.copy()
+                if partial:
+                    v = self.random_u(~held, self.everything, v)
+                    v, res = _assemble(num, delta, units, v, ~held, self.everything)
+                else:
+                    res = 0.0
+                tries.append((res + self.support_sigma(v), t, v))
+            tries.sort(key=lambda s: (s[0], s[1]))
+            for _, _, v in tries[:3]:
+                found = self.solve_from(v)
+                if found is not None:
+                    return found
+        return None
+
+    def from_support(self, support_starts: int, rest_starts: int) -> Optional[Realisation]:
+        """Stages 1 and 2: the support's singular configurations alone (from
+        `stage1_starts`), then the rest closed around each new one and the whole system
+        from there."""
+        num, delta, units, amask = self.num, self.delta, self.units, self.amask
+        found_cfg: List[np.ndarray] = []
+        for u0 in self.stage1_starts(support_starts):
+            if self.stop():
+                break
+            ss = StressSystem(num, delta, units, self.rows, self.scols, u0, eq_rows=self.rows)
+            z0 = np.concatenate([u0[self.scols] / units.col[self.scols], ss.start_lambda(u0)])
+            z, err = _solve(ss, z0)
+            if self.whole:
+                if self.accept(ss, z, err):
+                    return self.done(ss.u_of(z), err)
+                continue
+            if not (err <= RESIDUAL and _loaded(num, self.rows, z[ss.nc:])):
+                continue
+            u_s, lam = ss.u_of(z), z[ss.nc:]
+            if any(np.max(np.abs(_diff(u_s, v, amask) / units.col)) <= 1e-6 for v in found_cfg):
+                continue
+            found_cfg.append(u_s)
+            self.support_found = True
+            found = self._rest_around(u_s, lam, rest_starts)
+            if found is not None:
+                return found
+            if len(found_cfg) >= 4:
+                break
+        return None
+
+    def _rest_around(self, u_s, lam, rest_starts: int) -> Optional[Realisation]:
+        """Stage 2 at one support configuration: the rest assembled around it (its
+        smallest residual is how far the rest is from closing), then the whole system."""
+        num, delta, units = self.num, self.delta, self.units
+        for _ in range(rest_starts if self.rest.any() else 1):
+            if self.stop():
                 break
             u = u_s.copy()
-            if rest.any():
-                u = random_u(rest, rest_rows, u)
-                u, g = _assemble(num, delta, units, u, rest, rest_rows)
-                if gap is None or g < gap:
-                    gap = g
+            if self.rest.any():
+                u = self.random_u(self.rest, self.rest_rows, u)
+                u, g = _assemble(num, delta, units, u, self.rest, self.rest_rows)
+                if self.gap is None or g < self.gap:
+                    self.gap = g
                     r = np.abs(num.F(u, delta) / units.row)
-                    gap_joint = kcm.rows[int(np.argmax(r))][0]
-            ss2 = StressSystem(num, delta, units, rows, allc, u)
+                    self.gap_joint = self.kcm.rows[int(np.argmax(r))][0]
+            ss2 = StressSystem(num, delta, units, self.rows, self.allc, u)
             z, err = _solve(ss2, np.concatenate([u / units.col, lam]))
-            if accept(ss2, z, err):
-                return done(ss2.u_of(z), err)
-        if len(found_cfg) >= 4:
-            break
-    # Stage 3: the whole mechanism assembled, smallest σ of the support's rows first.
-    cands = []
-    for _ in range(whole_starts):
-        if stop():
-            break
-        u0 = random_u(allc, everything)
-        u, res = _assemble(num, delta, units, u0, allc, everything)
-        J = (num.J(u, delta) / units.row[:, None]) * units.col
-        s = np.linalg.svd(J[rows], compute_uv=False)
-        sig = float(s[-1] / max(s[0], 1e-300)) if len(s) >= len(rows) else 0.0
-        cands.append((res + sig, u))
-    cands.sort(key=lambda t: t[0])
-    for _, u in cands[:max(4, whole_starts // 3)]:
-        if stop():
-            break
-        ss = StressSystem(num, delta, units, rows, allc, u)
-        z, err = _solve(ss, np.concatenate([u / units.col, ss.start_lambda(u)]))
-        if accept(ss, z, err):
-            return done(ss.u_of(z), err)
-    err, u, sig = best
-    pose = {} if u is None else {n: float(v) for n, v in zip(names, wrap_pose(u, amask))}
-    return Realisation(False, err, sig, pose, gap, gap_joint, support_found, best_lam)
+            if self.accept(ss2, z, err):
+                return self.done(ss2.u_of(z), err)
+        return None
+
+    def from_whole(self, whole_starts: int) -> Optional[Realisation]:
+        """Stage 3: the whole mechanism assembled, smallest σ of the support's rows first,
+        then the whole system from the best."""
+        cands = []
+        for _ in range(whole_starts):
+            if self.stop():
+                break
+            u0 = self.random_u(self.allc, self.everything)
+            u, res = _assemble(self.num, self.delta, self.units, u0, self.allc,
+                               self.everything)
+            cands.append((res + self.support_sigma(u), u))
+        cands.sort(key=lambda t: t[0])
+        for _, u in cands[:max(4, whole_starts // 3)]:
+            if self.stop():
+                break
+            found = self.solve_from(u)
+            if found is not None:
+                return found
+        return None
+
+
+def realise(num: NumericKCM, delta, support: Sequence[str], L: float, seed: int = 0,
+            work: Optional[Work] = None, support_starts: int = 8, rest_starts: int = 4,
+            whole_starts: int = 12, hints: Sequence[Dict[str, float]] = (),
+            angles: Sequence[Tuple[str, Optional[str], float, float]] = ()) -> Realisation:
+    """Search for a singular configuration with its self-stress on `support` at the design
+    `delta` (module docstring). `hints` are partial poses ({pose name: value}, e.g. the
+    unknowns of the condition's implicit system fitted at this design, or its witness)
+    tried first: the hinted columns held, the others assembled, then the whole system.
+    `angles` are the condition's angle relations θ_link = θ_other + offset + n·period
+    (`other` None: the base), (link, other, offset, period) at this design: the starts of
+    stage 1 obey them (random n)."""
+    search = _Search(num, delta, support, L, seed, work, angles)
+    if not search.rows:
+        return Realisation(False, math.inf, math.nan)
+    if search.whole:
+        support_starts = max(support_starts, 24)  # no rest to close: more starts instead
+    found = (search.from_hints(hints) or search.from_support(support_starts, rest_starts)
+             or search.from_whole(whole_starts))
+    return found if found is not None else search.failed()
 
 
 def _diff(a, b, mask):
