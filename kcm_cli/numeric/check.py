@@ -249,7 +249,7 @@ def _unrealised_note(cand: Nearest, rz, space: Space, region: str = "") -> str:
     if rz is None:
         return base + f": outside its region, the rest cannot close there ({region})"
     if region:
-        base += f" (its region is undecided: {region}; the numerical search found none)"
+        base += f" (its region is undecided: {region}; the numerical search found none either)"
     if rz.rest_gap is not None and rz.rest_gap > 1e-6:
         return (base + f": in the support's singular configuration the rest cannot close "
                 f"(joint {rz.gap_joint} misses by {rz.rest_gap * space.L:.3g}, "

@@ -114,7 +114,7 @@ class SystemPart:
             return True, ""
         return None, (f"its implicit part ({len(self.part.equations)} equations in "
                       f"{len(self.part.unknowns)} unknowns) was not solved there (best "
-                      f"relative residual {r:.2g}): undecided")
+                      f"relative residual {r:.2g})")
 
 
 def _starts(problem, starts: int) -> List[np.ndarray]:
