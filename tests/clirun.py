@@ -1,5 +1,5 @@
-"""Running `kcm` the way a user does, for the robustness tests (test_fuzz, test_degenerate,
-test_determinism): in-process for speed, in a forked child for hard limits, or as a real
+"""Running `kcm` the way a user does: `kcm(capsys, ...)` for the command tests; for the
+robustness tests (test_fuzz, test_degenerate, test_determinism) in-process for speed, in a forked child for hard limits, or as a real
 subprocess for what only a fresh interpreter shows (tracebacks, PYTHONHASHSEED).
 
 Every runner returns a `Run` (status, stdout, stderr, seconds, timed_out); `problems(run)`
@@ -52,6 +52,19 @@ def _register():
     if not cli.main_group.commands:
         cli._register()
     return cli
+
+
+def kcm(capsys, *args) -> Tuple[int, str, str]:
+    """(exit status, stdout, stderr) of `kcm ARGS` run in this process, its output captured
+    by pytest's `capsys` (the runner of the tests/cli and tests/numeric command tests)."""
+    import pytest
+
+    from kcm_cli import cli
+
+    with pytest.raises(SystemExit) as e:
+        cli.main(list(args))
+    out, err = capsys.readouterr()
+    return e.value.code, out, err
 
 
 def run_inprocess(argv: Sequence[str]) -> Run:

@@ -134,8 +134,14 @@ class RegionNum:
     def __init__(self, region: Region, space: Space, by_name, pose_names=()):
         self.region = region
         self.space, self.by_name, self.pose_names = space, by_name, tuple(pose_names)
-        self.branch = Fn(canonical(region.branch, by_name), space.params)
+        self._branch = None
         self._parts = None
+
+    @property
+    def branch(self) -> Fn:
+        if self._branch is None:
+            self._branch = Fn(canonical(self.region.branch, self.by_name), self.space.params)
+        return self._branch
 
     @property
     def parts(self):
@@ -269,12 +275,20 @@ def _inside_one(fn, r: RegionNum, space: Space, work: Work, at, pairs: bool):
     if base is not None and inside(base):
         return base
     cands = []
+    # One inequality active: those violated at the nearest design on the factor first (the
+    # constrained nearest has one of them active); the others only when none of those gave
+    # a design inside; pairs only when no single one did.
+    if base is not None:
+        violated = [f for f in ineqs if f(base) < 0]
+        ineqs = violated + [f for f in ineqs if not f(base) < 0]
+    else:
+        violated = []
     active = [(f,) for f in ineqs]
     if pairs:
         active += list(itertools.combinations(ineqs, 2))
     for k, extra in enumerate(active):
-        if len(extra) == 2 and cands:
-            break  # pairs only when no single active inequality gave a design inside
+        if cands and (len(extra) == 2 or extra[0] not in violated):
+            break
         if k and work.stop():
             break
         x = nearest_on(eqs + list(extra), space, work)

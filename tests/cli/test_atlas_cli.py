@@ -19,11 +19,7 @@ FOURBAR = str(CATALOGUE / "fourbar.yaml")
 SLIDER = str(CATALOGUE / "slider_crank.yaml")
 
 
-def kcm(capsys, *args):
-    with pytest.raises(SystemExit) as e:
-        cli.main(list(args))
-    out, err = capsys.readouterr()
-    return e.value.code, out, err
+from clirun import kcm  # noqa: E402  (the in-process runner, shared)
 
 
 def valid(obj, what):

@@ -14,7 +14,6 @@ from pathlib import Path
 import pytest
 import sympy
 
-from kcm_cli import cli
 from kcm_cli.singular.conditions import (Analysis, AngleRelation, Compact, Condition,
                                          SignedSum, System, Vanishes, Witness)
 from kcm_cli.kinematics.kcm import compile_kcm
@@ -26,12 +25,7 @@ RRRP = str(ROOT / "mechanisms" / "rrrp.yaml")
 RPR = str(ROOT / "mechanisms" / "3rpr.yaml")
 
 
-def kcm(capsys, *args):
-    """(exit status, stdout, stderr) of `kcm ARGS`."""
-    with pytest.raises(SystemExit) as e:
-        cli.main(list(args))
-    out, err = capsys.readouterr()
-    return e.value.code, out, err
+from clirun import kcm  # noqa: E402  (the in-process runner, shared)
 
 
 def kcm_json(capsys, *args):

@@ -15,7 +15,6 @@ import pytest
 import sympy
 from hypothesis import given, settings, strategies as st
 
-from kcm_cli import cli
 from kcm_cli.deadline import Deadline
 from kcm_cli.numeric.check import check_design
 from kcm_cli.numeric.cspace import trace_cspace
@@ -30,11 +29,7 @@ RRRP = str(ROOT / "mechanisms" / "rrrp.yaml")
 FOURBAR = str(ROOT / "mechanisms" / "fourbar.yaml")
 
 
-def kcm(capsys, *args):
-    with pytest.raises(SystemExit) as e:
-        cli.main(list(args))
-    out, err = capsys.readouterr()
-    return e.value.code, out, err
+from clirun import kcm  # noqa: E402  (the in-process runner, shared)
 
 
 def sign_family(mech, names):

@@ -21,7 +21,6 @@ import numpy as np
 import pytest
 import sympy
 
-from kcm_cli import cli
 from kcm_cli.io.loader import load_mechanism, load_mechanism_text
 from kcm_cli.kinematics.kcm import compile_kcm
 from kcm_cli.numeric.check import check_design
@@ -61,11 +60,7 @@ def file_design(mech):
     return {p.name: float(p.value) for p in mech.parameters}
 
 
-def kcm(capsys, *args):
-    with pytest.raises(SystemExit) as e:
-        cli.main(list(args))
-    out, err = capsys.readouterr()
-    return e.value.code, out, err
+from clirun import kcm  # noqa: E402  (the in-process runner, shared)
 
 
 def really_singular(mech, nearest) -> float:
