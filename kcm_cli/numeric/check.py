@@ -1,9 +1,10 @@
 """Design check: is a numeric design singular, and how far is it from a singular one?
 
 `Mechanism` + `Analysis` (its Grashof-type conditions) + a design δ0 → `CheckResult`.
-(One module over 400 lines on purpose: the candidate, verification and margin steps below
-share one per-condition loop; the pieces that stand alone live in distance.py,
-check_system.py and realise.py.)
+(Over 400 lines on purpose: the three steps below share the per-condition rows; the pieces
+that stand alone live in distance.py, check_region.py, check_system.py and realise.py.)
+`check_design` runs them: `_candidates` per condition, `_Verification`, `_condition_check`
+per condition and `_result`.
 
 1. **Candidates.** Every condition is evaluated at δ0 and the distance from δ0 to its zero
    set is computed in the scale-free metric of `numeric.distance` (lengths in their units,
@@ -23,10 +24,19 @@ check_system.py and realise.py.)
    vanishes also where the rest of the mechanism cannot close around the loop's singular
    configuration. So a candidate design counts only where it is *realised*: it has a
    configuration with F = 0 and a self-stress λ ≠ 0 (JFᵀλ = 0) supported exactly on the
-   condition's support (`numeric.realise`; an explicit `region` of the condition, when the
-   analysis gives one, is evaluated instead). Candidates are verified nearest first, up to
-   `VERIFY` per condition, until the nearest realised one is known; a condition farther than
-   that is not verified (`realised` None).
+   condition's support. Candidates are taken nearest first (a heap) until the nearest
+   realised one is known:
+
+   - a candidate on a factor with **regions** (`Condition.regions`: the rest must close in
+     the branch's singular configuration) is decided by them (`numeric.check_region`):
+     inside one, realised (its configuration then searched by `numeric.realise`, for the
+     record); outside every one, not realised, and the nearest design on that factor
+     *inside* a region joins the heap; undecided (an implicit part not solved), the
+     numerical search decides;
+   - any other candidate is searched (`numeric.realise`), up to `VERIFY` per condition.
+
+   A condition farther than the nearest realised design is not verified (`realised` None),
+   except for a design inside a region, which its region verified.
 
 The margin is the distance to the nearest *verified* singular design (corank 1: the
 corank-2 sets lie inside them); the design is singular when a realised candidate is within

@@ -83,23 +83,27 @@ class SystemProblem:
         with np.errstate(all="ignore"):
             return np.array(self._E(v), dtype=float).reshape(len(self.eqs))
 
-    def _jac_raw(self, v) -> np.ndarray:
+    def _jac_raw(self, v, cols: Optional[np.ndarray] = None) -> np.ndarray:
+        """∂E/∂v (raw variables), on the columns `cols` only when given."""
         k = self.n + self.m
-        out = np.zeros((len(self.eqs), k))
         if self._analytic:
             v = np.asarray(v, float)
-            h = 1e-30 * np.maximum(1.0, np.abs(v))
-            V = v[:, None] + 1j * np.diag(h)
+            cols = np.arange(k) if cols is None else cols
+            h = 1e-30 * np.maximum(1.0, np.abs(v[cols]))
+            V = np.repeat(v.astype(complex)[:, None], len(cols), axis=1)
+            V[cols, np.arange(len(cols))] += 1j * h
             with np.errstate(all="ignore"):
                 vals = self._E(V)
+            out = np.zeros((len(self.eqs), len(cols)))
             for i, e in enumerate(vals):
-                out[i] = np.broadcast_to(np.asarray(e, dtype=complex), (k,)).imag / h
+                out[i] = np.broadcast_to(np.asarray(e, dtype=complex), (len(cols),)).imag / h
             return out
+        out = np.zeros((len(self.eqs), k))
         if self._entries:
             with np.errstate(all="ignore"):
                 values = np.array(self._DE(v), dtype=float).reshape(self._entries)
             out[self._rows, self._cols] = values
-        return out
+        return out if cols is None else out[:, cols]
 
     def normalise_at(self, w) -> None:
         """Divide each equation by the size of its gradient (in w) at `w` (its value if
@@ -117,6 +121,12 @@ class SystemProblem:
 
     def jac(self, w) -> np.ndarray:
         return (self._jac_raw(np.asarray(w, float) * self.unit) * self.unit) / self.norms[:, None]
+
+    def jac_z(self, w) -> np.ndarray:
+        """∂/∂z̃ of `res` (the design held): the unknowns' columns of `jac` alone."""
+        cols = np.arange(self.n, self.n + self.m)
+        return ((self._jac_raw(np.asarray(w, float) * self.unit, cols) * self.unit[cols])
+                / self.norms[:, None])
 
     def text(self) -> str:
         """The equations, as the check reports them."""
@@ -241,7 +251,7 @@ def _fit_at_design(problem: SystemProblem, space: Optional[Space],
         try:
             with np.errstate(all="ignore"):
                 sol = least_squares(lambda z: problem.res(w_of(z)),
-                                    z0, jac=lambda z: problem.jac(w_of(z))[:, n:],
+                                    z0, jac=lambda z: problem.jac_z(w_of(z)),
                                     method=method, xtol=1e-15, ftol=1e-15, gtol=1e-15,
                                     max_nfev=40)
         except ValueError:
