@@ -338,6 +338,7 @@ class _Verification:
         self.realised: Dict[int, Nearest] = {}
         self.unrealised: Dict[int, Tuple[Nearest, str]] = {}
         self.tries: Dict[int, int] = {}
+        self.inside = set()  # conditions whose best is a design moved inside its region
         self.complete = True
         self.margin = math.inf
         self.heap = []
@@ -374,6 +375,8 @@ class _Verification:
                 break
             heapq.heappop(self.heap)
             cand, fn, inside = self.items[(n, k)]
+            if inside:
+                self.inside.add(n)
             if cand.realised and not inside:
                 self._accept(n, cand)
                 continue
@@ -414,7 +417,10 @@ class _Verification:
         (farther than the margin: its configuration not searched)."""
         left = [self.items[(m, k)][0] for _, m, k in self.heap
                 if m == n and self.items[(m, k)][2]]
-        return min(left, key=lambda c: c.distance) if left else None
+        if not left:
+            return None
+        self.inside.add(n)
+        return min(left, key=lambda c: c.distance)
 
     def _by_search(self, n, cand, row, region: str = "") -> None:
         if self.tries.get(n, 0) >= VERIFY:
@@ -432,15 +438,19 @@ def cand_x(space: Space, cand: Nearest) -> np.ndarray:
     return np.array([cand.design[nm] for nm in space.names], float)
 
 
-def _condition_check(row: _Row, best: Optional[Nearest], un, verify: bool, space: Space
-                     ) -> ConditionCheck:
-    """Step 3: one condition's result from its verified (or unverified) nearest design."""
+def _condition_check(row: _Row, best: Optional[Nearest], un, verify: bool, space: Space,
+                     inside: bool = False) -> ConditionCheck:
+    """Step 3: one condition's result from its verified (or unverified) nearest design
+    (`inside`: a design moved inside its factor's region)."""
     cond = row.cond
     on = (best is not None and best.realised is not False and (best.realised or not verify)
           and best.distance <= space.tol)
     parts = [row.note] if row.note else []
     if un is not None:
         parts.append(un[1])
+        if inside and best is not None:
+            parts.append(f"the nearest design on {_shorter(best.factor)} = 0 inside its "
+                         f"region is at distance {best.distance:.6g}")
         if best is None:
             parts.append("no verified singular design on it was reached"
                          + (f" within the first {VERIFY} candidates" if len(row.cands) > 1
@@ -489,7 +499,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             best = row.cands[0]  # not verified: farther than the margin (or corank ≥ 2)
         else:
             best = None
-        checks.append(_condition_check(row, best, un, verify, space))
+        checks.append(_condition_check(row, best, un, verify, space, n in ver.inside))
     return _result(analysis, space, checks, x0, analysis.complete and ver.complete, verify)
 
 
