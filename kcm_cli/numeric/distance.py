@@ -93,22 +93,38 @@ class Terms:
         self.params = tuple(params)
         self._f = sympy.lambdify([list(params)], list(terms) + [rhs], modules="numpy")
         self.k = len(terms) + 1
+        # The last point's values and gradients: the sign choices of one sum (and the
+        # Newton steps of one search) ask for them at the same point again and again.
+        self._last_v = self._last_g = (None, None)
 
     def values(self, x) -> np.ndarray:
+        x = np.asarray(x, float)
+        key = x.tobytes()
+        if self._last_v[0] == key:
+            return self._last_v[1]
         with np.errstate(all="ignore"):
-            v = [complex(a) for a in self._f(np.asarray(x, float))]
-        return np.array([a.real if abs(a.imag) <= 1e-12 * max(1.0, abs(a.real)) else math.nan
-                         for a in v])
+            v = [complex(a) for a in self._f(x)]
+        out = np.array([a.real if abs(a.imag) <= 1e-12 * max(1.0, abs(a.real)) else math.nan
+                        for a in v])
+        self._last_v = (key, out)
+        return out
 
     def grads(self, x) -> np.ndarray:
         x = np.asarray(x, float)
+        key = x.tobytes()
+        if self._last_g[0] == key:
+            return self._last_g[1]
         n = len(x)
         h = 1e-30 * np.maximum(1.0, np.abs(x))
         X = x[:, None] + 1j * np.diag(h)
+        out = np.zeros((self.k, n))
         with np.errstate(all="ignore"):
-            rows = [np.broadcast_to(np.asarray(v, dtype=complex), (n,)).imag / h
-                    for v in self._f(X)]
-        return np.array(rows)
+            for i, v in enumerate(self._f(X)):
+                v = np.asarray(v, dtype=complex)
+                if v.ndim:  # a constant term (a number) has no gradient
+                    out[i] = v.imag / h
+        self._last_g = (key, out)
+        return out
 
 
 class SumFn:
