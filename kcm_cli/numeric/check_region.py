@@ -303,27 +303,36 @@ def _inside_one(fn, r: RegionNum, space: Space, work: Work, at, pairs: bool):
     return min(cands, key=space.distance)
 
 
+def _fits(implicit, xi, work: Work) -> Optional[List[np.ndarray]]:
+    """Each implicit part's unknowns fitted at the design ξ (its equations normalised
+    there), or None when one has no fit."""
+    from kcm_cli.numeric.check_system import fit_at
+
+    zs = []
+    for p in implicit:
+        z, _ = fit_at(p.problem, xi, _starts(p.problem, 12), work)
+        if z is None:
+            return None
+        zs.append(z)
+        p.problem.normalise_at(np.concatenate([xi, z]))
+    return zs
+
+
 def _with_system(eqs, ineqs, implicit, space: Space, start, work: Work):
     """min d(δ, δ0) over (δ, the implicit parts' unknowns) with the factor, the equations
     and the systems = 0 and the inequalities ≥ 0 (SLSQP, scaled), from `start` and the
     parts' fits there."""
     from scipy.optimize import minimize
 
-    from kcm_cli.numeric.check_system import fit_at
     from kcm_cli.numeric.distance import Scaled
 
     sc_eq, sc_in = Scaled(eqs, space), (Scaled(ineqs, space) if ineqs else None)
     n = len(space.x0)
     xi_start = space.xi_of(start)
-    zs, sizes = [], []
-    for p in implicit:
-        z, _ = fit_at(p.problem, xi_start, _starts(p.problem, 12), work)
-        if z is None:
-            return None
-        zs.append(z)
-        sizes.append(p.problem.m)
-        p.problem.normalise_at(np.concatenate([xi_start, z]))
-    cut = np.cumsum([n] + sizes)
+    zs = _fits(implicit, xi_start, work)
+    if zs is None:
+        return None
+    cut = np.cumsum([n] + [p.problem.m for p in implicit])
 
     def split(w):
         return [w[a:b] for a, b in zip(cut[:-1], cut[1:])]
