@@ -401,7 +401,7 @@ class _Verification:
         else:
             self._reject(n, replace(cand, realised=False),
                          _unrealised_note(cand, None, self.space, why))
-        if inside:
+        if inside or n in self.realised:
             return
         x = nearest_inside(fn, row.regions.of(fn), self.space, self.work,
                            at=cand_x(self.space, cand))
