@@ -1,6 +1,7 @@
 """Running `kcm` the way a user does: `kcm(capsys, ...)` for the command tests; for the
-robustness tests (test_fuzz, test_degenerate, test_determinism) in-process for speed, in a forked child for hard limits, or as a real
-subprocess for what only a fresh interpreter shows (tracebacks, PYTHONHASHSEED).
+robustness tests (test_fuzz, test_degenerate, test_determinism) in-process for speed, in a
+forked child for hard limits, or as a real subprocess for what only a fresh interpreter
+shows (tracebacks, PYTHONHASHSEED).
 
 Every runner returns a `Run` (status, stdout, stderr, seconds, timed_out); `problems(run)`
 lists what breaks kcm's promises on bad input (FORMAT.md statuses, one-line located errors,

@@ -107,25 +107,15 @@ class SystemPart:
 
     def decide(self, x, work: Work, starts: int = 12) -> Tuple[Optional[bool], str]:
         """True when a real solution is found at the design x; None (undecided) when not."""
-        from kcm_cli.numeric.check_system import ON, fit_at
+        from kcm_cli.numeric.check_system import ON, fit_at, seeded_starts
 
-        z, r = fit_at(self.problem, self.space.xi_of(x), _starts(self.problem, starts), work)
+        z, r = fit_at(self.problem, self.space.xi_of(x), seeded_starts(self.problem, starts),
+                      work)
         if z is not None and r <= ON:
             return True, ""
         return None, (f"its implicit part ({len(self.part.equations)} equations in "
                       f"{len(self.part.unknowns)} unknowns) was not solved there (best "
                       f"relative residual {r:.2g})")
-
-
-def _starts(problem, starts: int) -> List[np.ndarray]:
-    rng = np.random.default_rng(0)
-    out = []
-    for k in range(starts):
-        z = rng.standard_normal(problem.m)
-        na = int(problem.is_angle.sum())
-        z[problem.is_angle] = -math.pi + 2 * math.pi * (k + rng.uniform(0, 1, na)) / starts
-        out.append(z)
-    return out
 
 
 class RegionNum:
@@ -306,11 +296,11 @@ def _inside_one(fn, r: RegionNum, space: Space, work: Work, at, pairs: bool):
 def _fits(implicit, xi, work: Work) -> Optional[List[np.ndarray]]:
     """Each implicit part's unknowns fitted at the design ξ (its equations normalised
     there), or None when one has no fit."""
-    from kcm_cli.numeric.check_system import fit_at
+    from kcm_cli.numeric.check_system import fit_at, seeded_starts
 
     zs = []
     for p in implicit:
-        z, _ = fit_at(p.problem, xi, _starts(p.problem, 12), work)
+        z, _ = fit_at(p.problem, xi, seeded_starts(p.problem, 12), work)
         if z is None:
             return None
         zs.append(z)

@@ -206,14 +206,20 @@ def _unknown_starts(cond, problem: SystemProblem, space: Space, starts: int
                     ) -> List[np.ndarray]:
     """Starts for the scaled unknowns z̃ — the witness's values first, then `starts` seeded
     ones (angles uniform, the rest standard normal)."""
-    rng = np.random.default_rng(0)
     out = []
     w = cond.witness
     if w is not None and w.found:
         out.append(np.array([float(w.pose.get(u.name, w.design.get(u.name, 0.0)))
                              for u in problem.unknowns]) / problem.zunit)
+    return out + seeded_starts(problem, starts)
+
+
+def seeded_starts(problem: SystemProblem, starts: int) -> List[np.ndarray]:
+    """`starts` seeded starts for the scaled unknowns z̃: angles spread evenly round the
+    circle (then shuffled a little), the rest standard normal."""
+    rng = np.random.default_rng(0)
+    out = []
     for k in range(starts):
-        # angles spread evenly round the circle (then shuffled a little), the rest normal
         z = rng.standard_normal(problem.m)
         na = int(problem.is_angle.sum())
         z[problem.is_angle] = (-math.pi + 2 * math.pi * (k + rng.uniform(0, 1, na)) / starts)

@@ -7,20 +7,19 @@ the mechanism has, at that design, a configuration u with
 
 every joint of S carrying part of λ — the support in its singular configuration AND the
 rest of the mechanism closed around it (a loop's factor vanishes, but the other dyad may
-not reach). `realise` searches for one, in stages, all seeded (`_Search` holds what they share:
-the scaling, the support's rows and columns, the ties of its angles, the best point):
+not reach). `realise` searches for one, in stages, all seeded (`_Search` holds what they
+share: the scaling, the support's rows and columns, the ties of its angles, the best point):
 
 0. the hints (partial poses, e.g. the fit of the condition's implicit system), the rest
    assembled around them (`_Search.from_hints`);
-
-1. the support alone (`_Search.from_support`): F = 0 on S's rows and the self-stress on S, from random starts
-   (angles uniform, translations solved linearly), over the links S touches — the
-   support's singular configurations;
-2. the rest around each of them (`_Search._rest_around`): F = 0 on the other links with the support's held (least
-   squares; its smallest residual is how far the rest is from closing), then the whole
-   system from there;
-3. the whole system (`_Search.from_whole`) from assembled configurations of the whole mechanism (C-space points
-   with the smallest σ of S's rows first).
+1. the support alone (`_Search.from_support`): F = 0 on S's rows and the self-stress on
+   S, from random starts (angles uniform, translations solved linearly), over the links S
+   touches — the support's singular configurations;
+2. the rest around each of them (`_Search._rest_around`): F = 0 on the other links with
+   the support's held (least squares; its smallest residual is how far the rest is from
+   closing), then the whole system from there;
+3. the whole system (`_Search.from_whole`) from assembled configurations of the whole
+   mechanism (C-space points with the smallest σ of S's rows first).
 
 Scale-free: translations in units of L (the RMS of the design's lengths), each row of F
 divided by its unit (an R row by L; a P joint's direction row by |r+||r−|, its line row by

@@ -179,9 +179,11 @@ joints:
   - {name: J1, type: R, links: [coupler, input], points: [[0, 0], [l1, 0]]}
   - {name: J2, type: R, links: [coupler, output], points: [[b, 0], [c, 0]]}
   - {name: J3, type: R, links: [output, ground], points: [[0, 0], [g, 0]]}
-  - {name: J4, type: R, links: [rod, output], points: [[0, 0], ["c - q*cos(omega)", "q*sin(omega)"]]}
+  - {name: J4, type: R, links: [rod, output],
+     points: [[0, 0], ["c - q*cos(omega)", "q*sin(omega)"]]}
   - {name: J5, type: R, links: [slider, rod], points: [[0, 0], [l4, 0]]}
-  - {name: J6, type: P, links: [slider, ground], points: [[0, 0], [0, e]], directions: [[1, 0], [1, 0]]}
+  - {name: J6, type: P, links: [slider, ground], points: [[0, 0], [0, e]],
+     directions: [[1, 0], [1, 0]]}
 """
 
 
