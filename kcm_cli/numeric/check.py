@@ -466,8 +466,9 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     against every condition of `analysis`: the verdict, the margin to the nearest verified
     singular design, and each condition's nearest design (module docstring).
 
-    `verify=False` skips the numerical verification (every candidate counts, `realised`
-    None): the distance machinery alone, for conditions that are not a mechanism's.
+    `verify=False` skips the verification (every candidate counts, `realised` None, the
+    regions are not read): the distance machinery alone, for conditions that are not a
+    mechanism's.
 
     >>> from pathlib import Path
     >>> import kcm_cli
