@@ -36,7 +36,8 @@ per condition and `_result`.
    - any other candidate is searched (`numeric.realise`), up to `VERIFY` per condition.
 
    A condition farther than the nearest realised design is not verified (`realised` None),
-   except for a design inside a region, which its region verified.
+   except on a factor with explicit regions: those decide its nearest candidate there too
+   (`_Verification.settle`).
 
 The margin is the distance to the nearest *verified* singular design (corank 1: the
 corank-2 sets lie inside them); the design is singular when a realised candidate is within
@@ -60,7 +61,8 @@ from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
 from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 from kcm_cli.io.printing import ordered_sstr
-from kcm_cli.numeric.check_region import ConditionRegions, decide, nearest_inside
+from kcm_cli.numeric.check_region import (ConditionRegions, SystemPart, decide,
+                                          nearest_inside)
 from kcm_cli.numeric.check_result import CheckResult, ConditionCheck, Nearest, search_note
 from kcm_cli.numeric.check_system import check_system, pose_hint
 from kcm_cli.numeric.distance import (Fn, Space, canonical, first_order, is_linear, nearest_on,
@@ -412,14 +414,46 @@ class _Verification:
                            realised=True)
             self._push(n, len(row.cands) + k, near, fn, inside=True)
 
-    def pending(self, n: int) -> Optional[Nearest]:
+    def settle(self) -> "_Verification":
+        """After the margin is known: for a condition not reached, its nearest candidate on
+        a factor with explicit regions is decided by them too (cheap, no search): inside,
+        it is realised; outside, the nearest design on that factor inside its region
+        replaces it. Candidates whose region needs an implicit solve stay unverified."""
+        for n, row in enumerate(self.rows):
+            if n in self.realised or not row.regions or self.pending(n, mark=False):
+                continue
+            left = sorted((d, k) for d, m, k in self.heap
+                          if m == n and not self.items[(m, k)][2])
+            if not left or self.work.stop():
+                continue
+            cand, fn, _ = self.items[(n, left[0][1])]
+            regions = row.regions.at(fn, cand_x(self.space, cand)) if fn is not None else []
+            if not regions or any(isinstance(p, SystemPart) for r in regions for p in r.parts):
+                continue
+            ok, why = decide(regions, cand_x(self.space, cand), self.work)
+            if ok:
+                self.realised[n] = replace(cand, realised=True)
+                continue
+            self._reject(n, replace(cand, realised=False),
+                         _unrealised_note(cand, None, self.space, why))
+            x = nearest_inside(fn, row.regions.of(fn), self.space, self.work,
+                               at=cand_x(self.space, cand))
+            if x is not None:
+                y = x[0]
+                self.realised[n] = Nearest(cand.id, cand.factor, self.space.distance(y),
+                                           self.space.as_dict(y), realised=True)
+                self.inside.add(n)
+        return self
+
+    def pending(self, n: int, mark: bool = True) -> Optional[Nearest]:
         """The nearest candidate of condition n left in the heap that its region verified
         (farther than the margin: its configuration not searched)."""
         left = [self.items[(m, k)][0] for _, m, k in self.heap
                 if m == n and self.items[(m, k)][2]]
         if not left:
             return None
-        self.inside.add(n)
+        if mark:
+            self.inside.add(n)
         return min(left, key=lambda c: c.distance)
 
     def _by_search(self, n, cand, row, region: str = "") -> None:
@@ -488,7 +522,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             for cond in analysis.conditions]
     ver = _Verification(rows, space, work, verifier)
     if verify:
-        ver.run()
+        ver.run().settle()
     checks: List[ConditionCheck] = []
     for n, row in enumerate(rows):
         un = ver.unrealised.get(n)
