@@ -1,9 +1,10 @@
 """Design check: is a numeric design singular, and how far is it from a singular one?
 
 `Mechanism` + `Analysis` (its Grashof-type conditions) + a design δ0 → `CheckResult`.
-(One module over 400 lines on purpose: the candidate, verification and margin steps below
-share one per-condition loop; the pieces that stand alone live in distance.py,
-check_system.py and realise.py.)
+(Over 400 lines on purpose: the three steps below share the per-condition rows; the pieces
+that stand alone live in distance.py, check_region.py, check_system.py and realise.py.)
+`check_design` runs them: `_candidates` per condition, `_Verification`, `_condition_check`
+per condition and `_result`.
 
 1. **Candidates.** Every condition is evaluated at δ0 and the distance from δ0 to its zero
    set is computed in the scale-free metric of `numeric.distance` (lengths in their units,
@@ -23,10 +24,20 @@ check_system.py and realise.py.)
    vanishes also where the rest of the mechanism cannot close around the loop's singular
    configuration. So a candidate design counts only where it is *realised*: it has a
    configuration with F = 0 and a self-stress λ ≠ 0 (JFᵀλ = 0) supported exactly on the
-   condition's support (`numeric.realise`; an explicit `region` of the condition, when the
-   analysis gives one, is evaluated instead). Candidates are verified nearest first, up to
-   `VERIFY` per condition, until the nearest realised one is known; a condition farther than
-   that is not verified (`realised` None).
+   condition's support. Candidates are taken nearest first (a heap) until the nearest
+   realised one is known:
+
+   - a candidate on a factor with **regions** (`Condition.regions`: the rest must close in
+     the branch's singular configuration) is decided by them (`numeric.check_region`):
+     inside one, realised (its configuration then searched by `numeric.realise`, for the
+     record); outside every one, not realised, and the nearest design on that factor
+     *inside* a region joins the heap; undecided (an implicit part not solved), the
+     numerical search decides;
+   - any other candidate is searched (`numeric.realise`), up to `VERIFY` per condition.
+
+   A condition farther than the nearest realised design is not verified (`realised` None),
+   except on a factor with explicit regions: those decide its nearest candidate there too
+   (`_Verification.settle`).
 
 The margin is the distance to the nearest *verified* singular design (corank 1: the
 corank-2 sets lie inside them); the design is singular when a realised candidate is within
@@ -36,8 +47,10 @@ solver tolerance are relative to L).
 """
 from __future__ import annotations
 
+import heapq
 import itertools
 import math
+from dataclasses import dataclass, field, replace
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
@@ -48,6 +61,8 @@ from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
 from kcm_cli.io.design import resolve_design
 from kcm_cli.io.model import Mechanism
 from kcm_cli.io.printing import ordered_sstr
+from kcm_cli.numeric.check_region import (ConditionRegions, SystemPart, decide,
+                                          nearest_inside)
 from kcm_cli.numeric.check_result import CheckResult, ConditionCheck, Nearest, search_note
 from kcm_cli.numeric.check_system import check_system, pose_hint
 from kcm_cli.numeric.distance import (Fn, Space, canonical, first_order, is_linear, nearest_on,
@@ -63,9 +78,9 @@ VERIFY = 3  # candidates per condition verified numerically, nearest first
 
 
 def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
-                       ) -> Tuple[List[Nearest], bool]:
+                       ) -> Tuple[List[Nearest], List, bool]:
     """The nearest design on each of the condition's most promising factors, nearest
-    first; and whether every factor was looked at."""
+    first, the function each is on, and whether every factor was looked at."""
     fns = _equations(cond, space, by_name)
     fos = [first_order(f, space.x0, space) for f in fns]
     order = sorted(range(len(fns)), key=lambda k: fos[k])
@@ -73,7 +88,7 @@ def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
     chosen = [k for n, k in enumerate(order)
               if n < EXACT or (math.isfinite(lead) and fos[k] <= WITHIN * lead
                                and not is_linear(fns[k]))][:2 * EXACT]
-    cands: List[Nearest] = []
+    found = []
     done = True
     for n, k in enumerate(chosen):
         if n and work.stop():
@@ -84,10 +99,10 @@ def _factor_candidates(cond: Condition, space: Space, by_name, work: Work
         x = space.x0.copy() if val == 0 else nearest_on([f], space, work)
         if x is None:
             continue
-        cands.append(Nearest(cond.id, ordered_sstr(f.expr, space.names), space.distance(x),
-                             space.as_dict(x), fos[k], val))
-    cands.sort(key=lambda c: c.distance)
-    return cands, done
+        found.append((Nearest(cond.id, ordered_sstr(f.expr, space.names), space.distance(x),
+                              space.as_dict(x), fos[k], val), f))
+    found.sort(key=lambda c: c[0].distance)
+    return [c for c, _ in found], [f for _, f in found], done
 
 
 def signed_sum_of(cond: Condition, space: Space):
@@ -226,38 +241,7 @@ def angle_relations(cond: Condition, design: Dict[str, float]):
     return out
 
 
-def region_holds(cond: Condition, design: Dict[str, float]) -> Optional[bool]:
-    """The condition's explicit `region` (when the analysis states one) at `design`: True
-    inside, False outside, None when there is none or its form is not one evaluated here
-    (a sequence of sympy relations in the design, or objects with `holds(design)`)."""
-    region = getattr(cond, "region", None)
-    if not region:
-        return None
-    items = region if isinstance(region, (list, tuple)) else (region,)
-    subs = {sympy.Symbol(k, real=True): v for k, v in design.items()}
-    for item in items:
-        if hasattr(item, "holds"):
-            ok = item.holds(design)
-        elif isinstance(item, sympy.Basic) and getattr(item, "is_Relational", False):
-            named = item.xreplace({s: sympy.Symbol(s.name, real=True) for s in item.free_symbols})
-            value = named.xreplace(subs)
-            if value.free_symbols:
-                return None
-            lhs, rhs = (float(sympy.N(value.lhs)), float(sympy.N(value.rhs)))
-            tol = 1e-9 * max(1.0, abs(lhs), abs(rhs))
-            ok = bool(sympy.Rel(lhs, rhs, value.rel_op)) or abs(lhs - rhs) <= tol
-        else:
-            return None
-        if ok is None:
-            return None
-        if not ok:
-            return False
-    return True
-
-
 def _verified(cand: Nearest, rz) -> Nearest:
-    from dataclasses import replace
-
     return replace(cand, realised=rz.found, residual=float(rz.residual),
                    sigma_min=None if math.isnan(rz.sigma) else float(rz.sigma),
                    pose=dict(rz.pose) if rz.found else {})
@@ -267,13 +251,17 @@ def _shorter(text: str, limit: int = 100) -> str:
     return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
-def _unrealised_note(cand: Nearest, rz, space: Space) -> str:
+def _unrealised_note(cand: Nearest, rz, space: Space, region: str = "") -> str:
+    """Why a candidate design is not singular: its region fails (`region` says how), or
+    the numerical search `rz` found no singular configuration with the support's stress."""
     where = (f"at distance {cand.distance:.6g}" if cand.distance > space.tol
              else "at this design")
     base = (f"{_shorter(cand.factor)} = 0 holds {where}, but no configuration there has a "
             "self-stress on its support")
     if rz is None:
-        return base + " (outside the condition's region)"
+        return base + f": outside its region, the rest cannot close there ({region})"
+    if region:
+        base += f" (its region is undecided: {region}; the numerical search found none either)"
     if rz.rest_gap is not None and rz.rest_gap > 1e-6:
         return (base + f": in the support's singular configuration the rest cannot close "
                 f"(joint {rz.gap_joint} misses by {rz.rest_gap * space.L:.3g}, "
@@ -296,6 +284,214 @@ def compact_parts(cond: Condition) -> Tuple[str, ...]:
             + tuple(w.text() for w in getattr(form, "where", ())))
 
 
+@dataclass
+class _Row:
+    """One condition's candidates (nearest first) and what is known about them."""
+
+    cond: Condition
+    kind: str
+    cands: List[Nearest]
+    done: bool
+    note: str
+    hints: List[Dict[str, float]]
+    fns: List = field(default_factory=list)  # the function each factor candidate is on
+    regions: Optional[ConditionRegions] = None
+
+
+def _candidates(cond: Condition, space: Space, by_name, work: Work, verifier: "Verifier",
+                verify: bool) -> _Row:
+    """Step 1 of the module docstring for one condition."""
+    hints = []
+    if cond.witness is not None and cond.witness.found:
+        hints.append(dict(cond.witness.pose))
+    if work.stop():
+        return _Row(cond, "none", [], False, "not checked: the time budget ran out", hints)
+    if cond.factors or signed_sum_of(cond, space) is not None:
+        cands, fns, done = _factor_candidates(cond, space, by_name, work)
+        note = search_note(done, cands[0] if cands else None,
+                           "no real design on any factor was reached")
+        regions = (ConditionRegions(cond, space, by_name, verifier.pose_names())
+                   if verify and cond.regions else None)
+        return _Row(cond, "factors", cands, done, note, hints, fns, regions)
+    if cond.all_of:
+        # corank ≥ 2 lies inside its loops' conditions: one combination is enough
+        top = 2 if cond.corank == 1 or not verify else 1
+        cands, done = _all_of_candidates(cond, space, by_name, work, top=top)
+        note = search_note(done, cands[0] if cands else None,
+                           "no real design on the simultaneous set was reached")
+        return _Row(cond, "all_of", cands, done, note, hints)
+    if cond.system is not None:
+        cc, hint = check_system(cond, space, by_name, work,
+                                pose_names=verifier.pose_names(), probe=verifier.probe)
+        hints.insert(0, pose_hint(hint, verifier.pose_names()))
+        cands = [cc.nearest] if cc.nearest is not None else []
+        return _Row(cond, "system", cands, cc.complete, cc.note, hints)
+    return _Row(cond, "none", [], True, "the condition has no equations to evaluate", hints)
+
+
+class _Verification:
+    """Step 2 of the module docstring: candidates verified nearest first (a heap), until
+    the nearest realised corank-1 design is known. A factor candidate with regions is
+    decided by them (no search); one outside them brings in the nearest design on its
+    factor inside them. Others are searched numerically, `VERIFY` per condition."""
+
+    def __init__(self, rows: List[_Row], space: Space, work: Work, verifier: "Verifier"):
+        self.rows, self.space, self.work, self.verifier = rows, space, work, verifier
+        self.realised: Dict[int, Nearest] = {}
+        self.unrealised: Dict[int, Tuple[Nearest, str]] = {}
+        self.tries: Dict[int, int] = {}
+        self.inside = set()  # conditions whose best is a design moved inside its region
+        self.complete = True
+        self.margin = math.inf
+        self.heap = []
+        self.items = {}
+        for n, row in enumerate(rows):
+            for k, c in enumerate(row.cands):
+                fn = row.fns[k] if k < len(row.fns) else None
+                self._push(n, k, c, fn, inside=False)
+
+    def _push(self, n, k, cand, fn, inside):
+        heapq.heappush(self.heap, (cand.distance, n, k))
+        self.items[(n, k)] = (cand, fn, inside)
+
+    def _accept(self, n: int, cand: Nearest) -> None:
+        self.realised[n] = cand
+        if self.rows[n].cond.corank == 1:
+            self.margin = min(self.margin, cand.distance)
+
+    def _reject(self, n: int, cand: Nearest, note: str) -> None:
+        if n not in self.unrealised:
+            self.unrealised[n] = (cand, note)
+
+    def run(self) -> "_Verification":
+        while self.heap:
+            dist, n, k = self.heap[0]
+            row = self.rows[n]
+            if n in self.realised or (row.cond.corank >= 2 and dist > self.space.tol):
+                heapq.heappop(self.heap)  # corank ≥ 2: inside its loops' conditions,
+                continue  # never nearer than they are
+            if dist > self.margin and row.cond.corank == 1:
+                break  # (left in the heap: `pending`)
+            if self.work.stop():
+                self.complete = False
+                break
+            heapq.heappop(self.heap)
+            cand, fn, inside = self.items[(n, k)]
+            if inside:
+                self.inside.add(n)
+            if cand.realised and not inside:
+                self._accept(n, cand)
+                continue
+            regions = row.regions.at(fn, cand_x(self.space, cand)) if (
+                row.regions and fn is not None) else []
+            if regions:
+                self._by_regions(n, k, cand, fn, inside, regions)
+            else:
+                self._by_search(n, cand, row)
+        return self
+
+    def _by_regions(self, n, k, cand, fn, inside, regions) -> None:
+        row = self.rows[n]
+        ok, why = (True, "") if inside else decide(regions, cand_x(self.space, cand),
+                                                   self.work)
+        if ok:
+            rz = self.verifier.realise(row.cond, cand, row.hints)  # the configuration
+            self._accept(n, _verified(cand, rz) if rz.found else replace(cand, realised=True))
+            return
+        if ok is None:  # an implicit part undecided: the numerical search decides
+            self._by_search(n, cand, row, why)
+        else:
+            self._reject(n, replace(cand, realised=False),
+                         _unrealised_note(cand, None, self.space, why))
+        if inside or n in self.realised:
+            return
+        x = nearest_inside(fn, row.regions.of(fn), self.space, self.work,
+                           at=cand_x(self.space, cand))
+        if x is not None:
+            y = x[0]
+            # inside its region by construction: realised (its configuration not yet known)
+            near = Nearest(cand.id, cand.factor, self.space.distance(y), self.space.as_dict(y),
+                           realised=True)
+            self._push(n, len(row.cands) + k, near, fn, inside=True)
+
+    def settle(self) -> "_Verification":
+        """After the margin is known: for a condition not reached, its nearest candidate on
+        a factor with explicit regions is decided by them too (cheap, no search): inside,
+        it is realised; outside, the nearest design on that factor inside its region
+        replaces it. Candidates whose region needs an implicit solve stay unverified."""
+        for n, row in enumerate(self.rows):
+            if n in self.realised or not row.regions or self.pending(n, mark=False):
+                continue
+            left = sorted((d, k) for d, m, k in self.heap
+                          if m == n and not self.items[(m, k)][2])
+            if not left or self.work.stop():
+                continue
+            cand, fn, _ = self.items[(n, left[0][1])]
+            regions = row.regions.at(fn, cand_x(self.space, cand)) if fn is not None else []
+            if not regions or any(isinstance(p, SystemPart) for r in regions for p in r.parts):
+                continue
+            ok, why = decide(regions, cand_x(self.space, cand), self.work)
+            if ok:
+                self.realised[n] = replace(cand, realised=True)
+                continue
+            self._reject(n, replace(cand, realised=False),
+                         _unrealised_note(cand, None, self.space, why))
+            x = nearest_inside(fn, row.regions.of(fn), self.space, self.work,
+                               at=cand_x(self.space, cand))
+            if x is not None:
+                y = x[0]
+                self.realised[n] = Nearest(cand.id, cand.factor, self.space.distance(y),
+                                           self.space.as_dict(y), realised=True)
+                self.inside.add(n)
+        return self
+
+    def pending(self, n: int, mark: bool = True) -> Optional[Nearest]:
+        """The nearest candidate of condition n left in the heap that its region verified
+        (farther than the margin: its configuration not searched)."""
+        left = [self.items[(m, k)][0] for _, m, k in self.heap
+                if m == n and self.items[(m, k)][2]]
+        if not left:
+            return None
+        if mark:
+            self.inside.add(n)
+        return min(left, key=lambda c: c.distance)
+
+    def _by_search(self, n, cand, row, region: str = "") -> None:
+        if self.tries.get(n, 0) >= VERIFY:
+            return
+        self.tries[n] = self.tries.get(n, 0) + 1
+        rz = self.verifier.realise(row.cond, cand, row.hints)
+        if rz.found:
+            self._accept(n, _verified(cand, rz))
+        else:
+            self._reject(n, _verified(cand, rz), _unrealised_note(cand, rz, self.space, region))
+
+
+def cand_x(space: Space, cand: Nearest) -> np.ndarray:
+    """A candidate's design as a vector."""
+    return np.array([cand.design[nm] for nm in space.names], float)
+
+
+def _condition_check(row: _Row, best: Optional[Nearest], un, verify: bool, space: Space,
+                     inside: bool = False) -> ConditionCheck:
+    """Step 3: one condition's result from its verified (or unverified) nearest design
+    (`inside`: a design moved inside its factor's region)."""
+    cond = row.cond
+    on = (best is not None and best.realised is not False and (best.realised or not verify)
+          and best.distance <= space.tol)
+    parts = [row.note] if row.note else []
+    if un is not None:
+        parts.append(un[1])
+        if inside and best is not None:
+            parts.append(f"the nearest design on {_shorter(best.factor)} = 0 inside its "
+                         f"region is at distance {best.distance:.6g}")
+        if best is None:
+            parts.append("no verified singular design on it was reached"
+                         + (f" within the first {VERIFY} candidates" if len(row.cands) > 1
+                            else ""))
+    return ConditionCheck(cond.id, cond.corank, row.kind, on, best, "; ".join(parts),
+                          row.done, un[0] if un else None, compact_parts(cond))
+
 
 def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = None,
                  deadline: Optional[Deadline] = None, kcm=None, verify: bool = True
@@ -304,8 +500,9 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     against every condition of `analysis`: the verdict, the margin to the nearest verified
     singular design, and each condition's nearest design (module docstring).
 
-    `verify=False` skips the numerical verification (every candidate counts, `realised`
-    None): the distance machinery alone, for conditions that are not a mechanism's.
+    `verify=False` skips the verification (every candidate counts, `realised` None, the
+    regions are not read): the distance machinery alone, for conditions that are not a
+    mechanism's.
 
     >>> from pathlib import Path
     >>> import kcm_cli
@@ -319,105 +516,32 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
     x0 = resolve_design(mech, design).vector
     space = Space(mech, x0)
     by_name = {p.name: p.symbol for p in mech.parameters}
-    notes: List[str] = list(analysis.notes)
-    complete = analysis.complete
     work = Work(deadline)
     verifier = Verifier(mech, space, work, kcm)
-
-    # 1. Candidates, per condition.
-    rows = []  # (cond, kind, candidates, done, note, hints)
-    for cond in analysis.conditions:
-        hints = []
-        if cond.witness is not None and cond.witness.found:
-            hints.append(dict(cond.witness.pose))
-        if work.stop():
-            rows.append((cond, "none", [], False, "not checked: the time budget ran out", hints))
-        elif cond.factors or signed_sum_of(cond, space) is not None:
-            cands, done = _factor_candidates(cond, space, by_name, work)
-            note = search_note(done, cands[0] if cands else None,
-                               "no real design on any factor was reached")
-            rows.append((cond, "factors", cands, done, note, hints))
-        elif cond.all_of:
-            # corank ≥ 2 lies inside its loops' conditions: one combination is enough
-            top = 2 if cond.corank == 1 or not verify else 1
-            cands, done = _all_of_candidates(cond, space, by_name, work, top=top)
-            note = search_note(done, cands[0] if cands else None,
-                               "no real design on the simultaneous set was reached")
-            rows.append((cond, "all_of", cands, done, note, hints))
-        elif cond.system is not None:
-            cc, hint = check_system(cond, space, by_name, work,
-                                    pose_names=verifier.pose_names(), probe=verifier.probe)
-            hints.insert(0, pose_hint(hint, verifier.pose_names()))
-            cands = [cc.nearest] if cc.nearest is not None else []
-            rows.append((cond, "system", cands, cc.complete, cc.note, hints))
-        else:
-            rows.append((cond, "none", [], True, "the condition has no equations to evaluate",
-                         hints))
-
-    # 2. Verification, nearest candidates first, until the nearest realised one is known.
-    realised: Dict[int, Nearest] = {}
-    unrealised: Dict[int, Tuple[Nearest, str]] = {}
-    queue = sorted(((c.distance, n, k) for n, (cond, _, cands, _, _, _) in enumerate(rows)
-                    for k, c in enumerate(cands[:VERIFY])), key=lambda t: (t[0], t[1], t[2]))
-    margin = math.inf
-    for dist, n, k in (queue if verify else ()):
-        cond, _, cands, _, _, hints = rows[n]
-        if n in realised:
-            continue
-        if cond.corank >= 2 and dist > space.tol:
-            continue  # inside its loops' conditions: never nearer than they are
-        if dist > margin and cond.corank == 1:
-            break
-        if work.stop():
-            complete = False
-            break
-        cand = cands[k]
-        if cand.realised:
-            realised[n] = cand
-            if cond.corank == 1:
-                margin = min(margin, dist)
-            continue
-        inside = region_holds(cond, cand.design)
-        if inside is False:
-            if n not in unrealised:
-                unrealised[n] = (cand, _unrealised_note(cand, None, space))
-            continue
-        if inside:
-            from dataclasses import replace
-
-            realised[n] = replace(cand, realised=True)
-            if cond.corank == 1:
-                margin = min(margin, dist)
-            continue
-        rz = verifier.realise(cond, cand, hints)
-        if rz.found:
-            realised[n] = _verified(cand, rz)
-            if cond.corank == 1:
-                margin = min(margin, dist)
-        elif n not in unrealised:
-            unrealised[n] = (_verified(cand, rz), _unrealised_note(cand, rz, space))
-
-    # 3. The per-condition results.
+    rows = [_candidates(cond, space, by_name, work, verifier, verify)
+            for cond in analysis.conditions]
+    ver = _Verification(rows, space, work, verifier)
+    if verify:
+        ver.run().settle()
     checks: List[ConditionCheck] = []
-    for n, (cond, kind, cands, done, note, _) in enumerate(rows):
-        un = unrealised.get(n)
-        if n in realised:
-            best = realised[n]
-        elif cands and n not in unrealised:
-            best = cands[0]  # not verified: farther than the margin (or corank ≥ 2)
+    for n, row in enumerate(rows):
+        un = ver.unrealised.get(n)
+        if n in ver.realised:
+            best = ver.realised[n]
+        elif ver.pending(n) is not None:
+            best = ver.pending(n)
+        elif row.cands and n not in ver.unrealised:
+            best = row.cands[0]  # not verified: farther than the margin (or corank ≥ 2)
         else:
             best = None
-        on = (best is not None and best.realised is not False and (best.realised or not verify)
-              and best.distance <= space.tol)
-        parts = [note] if note else []
-        if un is not None:
-            parts.append(un[1])
-            if best is None:
-                parts.append("no verified singular design on it was reached"
-                             + (f" within the first {VERIFY} candidates" if len(cands) > 1
-                                else ""))
-        checks.append(ConditionCheck(cond.id, cond.corank, kind, on, best, "; ".join(parts),
-                                     done, un[0] if un else None, compact_parts(cond)))
+        checks.append(_condition_check(row, best, un, verify, space, n in ver.inside))
+    return _result(analysis, space, checks, x0, analysis.complete and ver.complete, verify)
+
+
+def _result(analysis: Analysis, space: Space, checks: List[ConditionCheck], x0,
+            complete: bool, verify: bool) -> CheckResult:
+    """The verdict and margin from the per-condition checks."""
+    notes: List[str] = list(analysis.notes)
     complete = complete and all(c.complete for c in checks)
     verified = [c for c in checks if c.nearest is not None
                 and ((c.nearest.realised and c.corank == 1) or not verify)]

@@ -38,8 +38,11 @@ class SystemProblem:
     building it.
     """
 
-    def __init__(self, cond, space: Space, by_name, work: Work, pose_names=()):
-        sysm = cond.system
+    def __init__(self, sysm, space: Space, by_name, work: Work, pose_names=(),
+                 angles: Sequence[str] = ("theta_",)):
+        """`sysm` is a `System` (a condition's, or an implicit part of a region);
+        `pose_names` the unknowns' names that are pose parameters (those starting x_ or y_
+        are translations, in units of L); `angles` the name prefixes of angle unknowns."""
         self.space = space
         self.eqs = [canonical(e, by_name) for e in sysm.equations]
         self.unknowns = [canonical(u, by_name) for u in sysm.unknowns]
@@ -47,7 +50,8 @@ class SystemProblem:
         pose = set(pose_names)
         self.zunit = np.array([space.L if (u.name in pose and u.name[:2] in ("x_", "y_"))
                                else 1.0 for u in self.unknowns])
-        self.is_angle = np.array([u.name.startswith("theta_") for u in self.unknowns], bool)
+        self.is_angle = np.array([u.name.startswith(tuple(angles)) for u in self.unknowns],
+                                 bool)
         self.unit = np.concatenate([space.unit, self.zunit])
         allv = list(space.params) + list(self.unknowns)
         self._E = sympy.lambdify([allv], self.eqs, modules="numpy")
@@ -79,23 +83,27 @@ class SystemProblem:
         with np.errstate(all="ignore"):
             return np.array(self._E(v), dtype=float).reshape(len(self.eqs))
 
-    def _jac_raw(self, v) -> np.ndarray:
+    def _jac_raw(self, v, cols: Optional[np.ndarray] = None) -> np.ndarray:
+        """∂E/∂v (raw variables), on the columns `cols` only when given."""
         k = self.n + self.m
-        out = np.zeros((len(self.eqs), k))
         if self._analytic:
             v = np.asarray(v, float)
-            h = 1e-30 * np.maximum(1.0, np.abs(v))
-            V = v[:, None] + 1j * np.diag(h)
+            cols = np.arange(k) if cols is None else cols
+            h = 1e-30 * np.maximum(1.0, np.abs(v[cols]))
+            V = np.repeat(v.astype(complex)[:, None], len(cols), axis=1)
+            V[cols, np.arange(len(cols))] += 1j * h
             with np.errstate(all="ignore"):
                 vals = self._E(V)
+            out = np.zeros((len(self.eqs), len(cols)))
             for i, e in enumerate(vals):
-                out[i] = np.broadcast_to(np.asarray(e, dtype=complex), (k,)).imag / h
+                out[i] = np.broadcast_to(np.asarray(e, dtype=complex), (len(cols),)).imag / h
             return out
+        out = np.zeros((len(self.eqs), k))
         if self._entries:
             with np.errstate(all="ignore"):
                 values = np.array(self._DE(v), dtype=float).reshape(self._entries)
             out[self._rows, self._cols] = values
-        return out
+        return out if cols is None else out[:, cols]
 
     def normalise_at(self, w) -> None:
         """Divide each equation by the size of its gradient (in w) at `w` (its value if
@@ -114,6 +122,12 @@ class SystemProblem:
     def jac(self, w) -> np.ndarray:
         return (self._jac_raw(np.asarray(w, float) * self.unit) * self.unit) / self.norms[:, None]
 
+    def jac_z(self, w) -> np.ndarray:
+        """∂/∂z̃ of `res` (the design held): the unknowns' columns of `jac` alone."""
+        cols = np.arange(self.n, self.n + self.m)
+        return ((self._jac_raw(np.asarray(w, float) * self.unit, cols) * self.unit[cols])
+                / self.norms[:, None])
+
     def text(self) -> str:
         """The equations, as the check reports them."""
         return "; ".join(map(str, self.eqs))
@@ -121,7 +135,7 @@ class SystemProblem:
 
 def fit_system(cond, space: Space, by_name, work: Work, pose_names=(), starts: int = 24):
     """(problem, z at δ0 in raw units or None, relative residual, finished)."""
-    problem = SystemProblem(cond, space, by_name, work, pose_names)
+    problem = SystemProblem(cond.system, space, by_name, work, pose_names)
     if not problem.ready:
         return problem, None, math.inf, False
     z_starts = _unknown_starts(cond, problem, space, starts)
@@ -149,7 +163,7 @@ def check_system(cond, space: Space, by_name, work: Work, starts: int = 24, pose
     if work.stop():
         return ConditionCheck(cond.id, cond.corank, "system", False, None, LATE, False), None
     if probe is not None and is_raw(cond):
-        problem = SystemProblem(cond, space, by_name, work, pose_names)
+        problem = SystemProblem(cond.system, space, by_name, work, pose_names)
         rz = probe(cond, space.as_dict(space.x0))
         if rz.found:
             return ConditionCheck(cond.id, cond.corank, "system", True,
@@ -192,14 +206,20 @@ def _unknown_starts(cond, problem: SystemProblem, space: Space, starts: int
                     ) -> List[np.ndarray]:
     """Starts for the scaled unknowns z̃ — the witness's values first, then `starts` seeded
     ones (angles uniform, the rest standard normal)."""
-    rng = np.random.default_rng(0)
     out = []
     w = cond.witness
     if w is not None and w.found:
         out.append(np.array([float(w.pose.get(u.name, w.design.get(u.name, 0.0)))
                              for u in problem.unknowns]) / problem.zunit)
+    return out + seeded_starts(problem, starts)
+
+
+def seeded_starts(problem: SystemProblem, starts: int) -> List[np.ndarray]:
+    """`starts` seeded starts for the scaled unknowns z̃: angles spread evenly round the
+    circle (then shuffled a little), the rest standard normal."""
+    rng = np.random.default_rng(0)
+    out = []
     for k in range(starts):
-        # angles spread evenly round the circle (then shuffled a little), the rest normal
         z = rng.standard_normal(problem.m)
         na = int(problem.is_angle.sum())
         z[problem.is_angle] = (-math.pi + 2 * math.pi * (k + rng.uniform(0, 1, na)) / starts)
@@ -207,14 +227,23 @@ def _unknown_starts(cond, problem: SystemProblem, space: Space, starts: int
     return out
 
 
-def _fit_at_design(problem: SystemProblem, space: Space, z_starts: Sequence[np.ndarray],
-                   work: Work) -> Tuple[Optional[np.ndarray], float, bool]:
-    """The best least-squares fit of z̃ with δ held at δ0: (z̃, relative max |E|,
+def fit_at(problem: SystemProblem, xi, z_starts: Sequence[np.ndarray], work: Work
+           ) -> Tuple[Optional[np.ndarray], float]:
+    """The best least-squares fit of z̃ with the design held at ξ: (z̃, relative max |E|)."""
+    z, r, _ = _fit_at_design(problem, None, z_starts, work, xi)
+    return z, r
+
+
+def _fit_at_design(problem: SystemProblem, space: Optional[Space],
+                   z_starts: Sequence[np.ndarray], work: Work, xi=None
+                   ) -> Tuple[Optional[np.ndarray], float, bool]:
+    """The best least-squares fit of z̃ with δ held at δ0 (or at ξ): (z̃, relative max |E|,
     finished). Each fit's residual is measured with the equations normalised at the point
     it reached (a relative residual: the value of each equation over its gradient)."""
     from scipy.optimize import least_squares
 
-    n, xi0 = problem.n, space.xi0
+    n = problem.n
+    xi0 = space.xi0 if xi is None else np.asarray(xi, float)
 
     def w_of(z):
         return np.concatenate([xi0, z])
@@ -228,7 +257,7 @@ def _fit_at_design(problem: SystemProblem, space: Space, z_starts: Sequence[np.n
         try:
             with np.errstate(all="ignore"):
                 sol = least_squares(lambda z: problem.res(w_of(z)),
-                                    z0, jac=lambda z: problem.jac(w_of(z))[:, n:],
+                                    z0, jac=lambda z: problem.jac_z(w_of(z)),
                                     method=method, xtol=1e-15, ftol=1e-15, gtol=1e-15,
                                     max_nfev=40)
         except ValueError:
