@@ -17,12 +17,12 @@ import sympy
 from kcm_cli.deadline import Deadline, OutOfTime, as_deadline
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
-from kcm_cli.singular.components import excess, loop_condition, multi_condition
+from kcm_cli.singular.components import loop_condition, multi_condition
 from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
-from kcm_cli.singular.corank2 import Loaded, corank2_conditions
+from kcm_cli.singular.corank2 import Loaded, corank2_conditions, disjoint_pairs
 from kcm_cli.singular.factors import sign_key
 from kcm_cli.singular.statics import loop_statics
-from kcm_cli.singular.supports import Support, supports, walk_loop
+from kcm_cli.singular.supports import Support, search_supports, walk_loop
 
 
 class PartialAnalysis(OutOfTime):
@@ -92,7 +92,8 @@ def _without_repeats(conditions: List[Condition], notes: List[str]) -> List[Cond
 
 def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadline,
              conditions: List[Condition], loops: List[Loaded], notes: List[str],
-             overconstrained: bool = False) -> None:
+             overconstrained: bool = False, over=frozenset(), pruned: int = 0,
+             expand: bool = False, supports_of: Optional[dict] = None) -> None:
     """One condition per support, appended to `conditions` as it is found (so that a
     partial analysis keeps it); loaded loops also to `loops`, for corank 2."""
     skipped: List[str] = []
@@ -100,7 +101,7 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
     for s in sups:
         walk = walk_loop(s, mech.base)
         budget.check("loop " + "-".join(walk.joints) if walk else "support " + "-".join(s.joints))
-        if excess(mech, s) and (walk is None or not overconstrained):
+        if s in over and (walk is None or not overconstrained):
             # Counting, before any symbolic work: the rest puts more equations on the
             # support's singular configurations than they have freedom, so its designs have
             # codimension ≥ 2 (a random line of designs misses them); derived only on request
@@ -110,14 +111,18 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
         if walk is None:
             cond, _ = multi_condition(mech, kcm, s, budget)
             conditions.append(cond)
+            if supports_of is not None:
+                supports_of[cond.id] = s
             continue
-        ls = loop_statics(mech, walk, kcm.pose, budget)
+        ls = loop_statics(mech, walk, kcm.pose, budget, expand)
         cond, why = loop_condition(mech, kcm, s, ls)
         if cond is None:
             notes.append(why)
             continue
         if cond.codimension <= kcm.p - kcm.c + 1:
             loops.append((s, ls, cond))
+            if supports_of is not None:
+                supports_of[cond.id] = s
         else:
             # Already of design codimension ≥ 2 (the rest over-constrains the loop): loaded
             # together with another loop it would be ≥ 3; not combined, to keep the corank-2
@@ -131,6 +136,9 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
         notes.append(f"{len(skipped)} support(s) over-constrained by the unloaded rest (by "
                      "counting: designs of codimension 2 or more) not derived: "
                      + "; ".join(skipped[:6]) + ("; …" if len(skipped) > 6 else ""))
+    if pruned:
+        notes.append(f"{pruned} partial support(s) not grown further: by counting, every "
+                     "support containing one is over-constrained by the unloaded rest")
 
 
 def _closing_notes(kcm: KCM, sups, conditions) -> List[str]:
@@ -150,7 +158,8 @@ def _closing_notes(kcm: KCM, sups, conditions) -> List[str]:
 
 
 def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadline] = None,
-            crosscheck: bool = False, overconstrained: bool = False) -> Analysis:
+            crosscheck: bool = False, overconstrained: bool = False,
+            expand: bool = False) -> Analysis:
     r"""Every component of Σ with its Grashof-type condition.
 
     Parameters
@@ -167,6 +176,10 @@ def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadl
     overconstrained : bool
         Also derive single loops that the unloaded rest over-constrains (designs of
         codimension ≥ 2, found by counting; by default listed in a note only).
+    expand : bool
+        Multiply out every condition with square-root arms into a polynomial, whatever
+        its size (by default only within `factors.EXPAND_BUDGET` characters; beyond, the
+        ± form with each root positive).
 
     Returns
     -------
@@ -189,20 +202,31 @@ def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadl
     """
     budget = as_deadline(deadline)
     kcm = kcm or compile_kcm(mech)
-    sups, complete = supports(mech)
+    search = search_supports(mech, deadline=budget, count=not overconstrained)
+    sups = search.candidates
+    complete = search.complete
     notes = [] if complete else [
-        "more chains than the support enumeration takes: conditions may be missing"]
+        f"the support enumeration stopped after {search.visited} partial supports "
+        "(MAX_VISITS): conditions may be missing"]
     conditions: List[Condition] = []
     loops: List[Loaded] = []
 
-    def result(conds, complete=True):
+    def result(conds):
         return Analysis(mech.name, tuple(p.name for p in mech.parameters), tuple(conds),
                         tuple(notes), complete, mech.mobile_links)
 
     try:
-        _corank1(mech, kcm, sups, budget, conditions, loops, notes, overconstrained)
+        supports_of: dict = {}
+        _corank1(mech, kcm, sups, budget, conditions, loops, notes, overconstrained,
+                 frozenset(search.overconstrained), search.pruned, expand, supports_of)
         conditions = _without_repeats(conditions, notes)
-        conditions.extend(corank2_conditions(mech, kcm, loops, budget))
+        conditions.extend(corank2_conditions(mech, kcm, loops, budget, expand))
+        firsts = [c for c in conditions if c.corank == 1 and c.id in supports_of]
+        pairs, pair_notes, pairs_complete = disjoint_pairs(mech, kcm, firsts, supports_of,
+                                                           budget, expand)
+        conditions.extend(pairs)
+        notes.extend(pair_notes)
+        complete = complete and pairs_complete
         if crosscheck:
             budget.check("Gröbner cross-check")
             notes.append(_crosscheck(kcm, conditions, budget))

@@ -1,9 +1,16 @@
-"""Corank 2: loops loaded at the same configuration (Eq. 20).
+"""Corank 2: supports loaded at the same configuration (Eq. 20).
 
 Two loops sharing a chain can carry independent self-stresses at once when both are in
 their singular configuration and the lines they prescribe on shared links agree (for the
 3-RPR, β = α = 0 mod π). Then λ_i − c λ_k cancels on the shared chain, so the loop they
 enclose is loaded too: the three conditions of Eq. 19 hold together.
+
+Two supports of any kind (loops, several loops with their chains' system or closed form)
+that share no mobile link sit in their singular configurations independently: both
+conditions hold together (`disjoint_pairs`), explicit when both are, else one system in
+the union of their unknowns. Two stresses on distinct supports are independent, so the
+cokernel is two-dimensional there. Pairs that share a mobile link and are not both loops
+are not derived (a note counts them); the pairs are capped at `MAX_PAIRS`.
 """
 from __future__ import annotations
 
@@ -17,8 +24,9 @@ from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
 from kcm_cli.kinematics.pose import cross, trig_normal
 from kcm_cli.singular.components import fiber, joint_order, rest_note
-from kcm_cli.singular.conditions import Compact, Condition, Vanishes
-from kcm_cli.singular.factors import design_factors, sign_key
+from kcm_cli.singular.conditions import Compact, Condition, SignedSum, System, Vanishes
+from kcm_cli.singular.factors import (EXPAND_BUDGET, design_factors, explicit_family, has_root,
+                                      screen, sign_key)
 from kcm_cli.singular.statics import Arm, LoopStatics
 from kcm_cli.singular.supports import Support
 
@@ -114,7 +122,7 @@ def _sign_note(mech: Mechanism, loops: Sequence[Loaded], idx: Sequence[int]) -> 
 
 
 def _condition(mech: Mechanism, kcm: KCM, loops: Sequence[Loaded], idx: Sequence[int],
-               compat: Sequence[sympy.Expr]) -> Condition:
+               compat: Sequence[sympy.Expr], expand: bool = False) -> Condition:
     conds = [loops[i][2] for i in idx]
     joints = joint_order(mech, [j for c in conds for j in c.support])
     links = [l for i in idx for l in loops[i][0].links]
@@ -129,18 +137,160 @@ def _condition(mech: Mechanism, kcm: KCM, loops: Sequence[Loaded], idx: Sequence
     compact = Compact(tuple(p for c in conds for p in c.compact_form.parts)
                       + tuple(Vanishes(e) for e in compat),
                       tuple(w for c in conds for w in c.compact_form.where))
+    all_of, size_notes = _design_sides(conds, expand)
     return Condition(
         id="corank2-" + "+".join(c.id for c in conds), corank=2, support=joints,
         loops=tuple(c.loops[0] for c in conds), compact_form=compact,
-        all_of=tuple(sympy.Mul(*c.factors) for c in conds) + tuple(compat),
+        all_of=all_of + tuple(compat),
         pose_relations=tuple(pose),
         # A loaded pair's difference loop follows from the pair.
         codimension=kcm.p - kcm.c + min(len(conds), 2) + len(compat) - fib,
-        reading=reading, notes=tuple(_sign_note(mech, loops, idx)) + rest_note(mech, links))
+        reading=reading, notes=tuple(_sign_note(mech, loops, idx)) + rest_note(mech, links)
+        + size_notes)
+
+
+def _product(c: Condition, expand: bool) -> Tuple[sympy.Expr, Optional[str]]:
+    """One condition's design side as one expression (any of its factors vanishes): the
+    product of its factors. Factors multiplied out from square-root arms are multiplied
+    together only when that stays within `EXPAND_BUDGET` characters and is no longer than
+    the product of the ± sign choices (each root positive), which is kept otherwise (the
+    corank-1 rule, for the whole product); `expand` always multiplies out."""
+    prod = sympy.Mul(*c.factors)
+    part = c.compact_form.parts[0] if c.compact_form.parts else None
+    if expand or not isinstance(part, SignedSum) or part.rhs != 0 or \
+            not any(has_root(t) for t in part.terms) or any(has_root(f) for f in c.factors):
+        return prod, None
+    pm = sympy.Mul(*[f for f in explicit_family(part.terms) if not _ruled_out_sum(f)])
+    size = len(sympy.sstr(prod))
+    if size <= EXPAND_BUDGET and size <= len(sympy.sstr(pm)):
+        return prod, None
+    return pm, (f"{c.id}: its part of 'all of' is the product of its ± sign choices, each "
+                f"root positive (multiplied out: {size} characters; --expand gives it)")
+
+
+def _ruled_out_sum(f: sympy.Expr) -> bool:
+    """The assumptions make this sign choice non-zero (as `screen` drops it at corank 1)."""
+    return not screen([f])[0]
+
+
+def _design_sides(conds: Sequence[Condition], expand: bool):
+    sides, notes = [], []
+    for c in conds:
+        e, note = _product(c, expand)
+        sides.append(e)
+        if note:
+            notes.append(note)
+    return tuple(sides), tuple(notes)
+
+
+MAX_PAIRS = 2000  # pairs of supports looked at, at most (beyond: the analysis is incomplete)
+
+
+def _mobile(mech: Mechanism, c: Condition, supports: Dict[str, Support]) -> FrozenSet[str]:
+    return frozenset(l for l in supports[c.id].links if l != mech.base)
+
+
+def _renamed(system: System, tag: str, keep) -> System:
+    """The system with every unknown not in `keep` (the pose) renamed apart."""
+    subs = {u: sympy.Symbol(f"{u.name}_{tag}", real=True) for u in system.unknowns
+            if u not in keep}
+    return System(tuple(e.xreplace(subs) for e in system.equations),
+                  tuple(subs.get(u, u) for u in system.unknowns), system.reason)
+
+
+def _pair(mech: Mechanism, kcm: KCM, a: Condition, b: Condition, sa: Support, sb: Support,
+          expand: bool) -> Condition:
+    """Two supports that share no mobile link, both in their singular configurations."""
+    joints = joint_order(mech, a.support + b.support)
+    links = list(dict.fromkeys(sa.links + sb.links))
+    fib = max(0, fiber(mech, links, joints))
+    compact = Compact(a.compact_form.parts + b.compact_form.parts,
+                      a.compact_form.where + b.compact_form.where,
+                      a.compact_form.let + b.compact_form.let)
+    pose = set(kcm.pose.symbols)
+    explicit = [c for c in (a, b) if c.system is None]
+    implicit = [c for c in (a, b) if c.system is not None]
+    notes: List[str] = []
+    all_of = None
+    system = None
+    if not implicit:
+        all_of = []
+        for c in (a, b):
+            if c.all_of is not None:
+                all_of.extend(c.all_of)
+            else:
+                e, note = _product(c, expand)
+                all_of.append(e)
+                notes += [note] if note else []
+        all_of = tuple(all_of)
+    else:
+        eqs, unknowns = [], []
+        for k, c in enumerate((a, b)):
+            if c.system is not None:
+                sysm = _renamed(c.system, f"s{k + 1}", pose)
+                eqs += sysm.equations
+                unknowns += sysm.unknowns
+            elif c.all_of is not None:
+                eqs += c.all_of
+            else:
+                eqs.append(_product(c, expand)[0])
+        system = System(tuple(eqs), tuple(dict.fromkeys(unknowns)),
+                        "the two supports' conditions together (they share no mobile link, "
+                        "so their singular configurations are independent): "
+                        + "; ".join(c.system.reason for c in implicit))
+    return Condition(
+        id=f"corank2-{a.id}+{b.id}", corank=2, support=joints,
+        loops=(a.support, b.support), compact_form=compact, all_of=all_of, system=system,
+        pose_relations=a.pose_relations + b.pose_relations,
+        codimension=kcm.p - kcm.c + 2 - fib,
+        reading=(f"the supports {'-'.join(a.support)} and {'-'.join(b.support)} share no "
+                 "mobile link and are loaded at once, each in its singular configuration: a "
+                 "two-dimensional space of self-stresses"),
+        notes=tuple(notes) + rest_note(mech, links)
+        + tuple(n for n in a.notes + b.notes if "assembles" in n and n not in
+                rest_note(mech, links)))
+
+
+def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
+                   supports: Dict[str, Support], budget: Deadline, expand: bool = False,
+                   max_pairs: int = MAX_PAIRS) -> Tuple[List[Condition], List[str], bool]:
+    """Corank 2 from pairs of corank-1 conditions of any kind whose supports share no
+    mobile link, at least one of them not a plain loop (loop pairs are `_groups`'): the
+    conditions, notes, and whether every pair was looked at."""
+    out: List[Condition] = []
+    shared = 0
+    looked = 0
+    complete = True
+    for a, b in combinations(firsts, 2):
+        if a.id.startswith("loop-") and b.id.startswith("loop-") and \
+                a.system is None and b.system is None and a.all_of is None and \
+                b.all_of is None:
+            continue  # `_groups` combines two loops (with their compatibility)
+        looked += 1
+        if looked > max_pairs:
+            complete = False
+            break
+        budget.check(f"corank 2: {a.id} with {b.id}")
+        if _mobile(mech, a, supports) & _mobile(mech, b, supports):
+            shared += 1
+            continue
+        out.append(_pair(mech, kcm, a, b, supports[a.id], supports[b.id], expand))
+    notes = []
+    if shared:
+        notes.append(f"{shared} pair(s) of supports sharing a mobile link, not both loops, "
+                     "not combined into corank-2 conditions (their compatibility is not "
+                     "derived)")
+    if not complete:
+        notes.append(f"corank 2: only the first {max_pairs} pairs of supports were looked "
+                     "at: corank-2 conditions may be missing")
+    if len(firsts) >= 3:
+        notes.append("corank 3 and higher (three or more supports loaded at once, beyond "
+                     "three loops two of which enclose the third) are not derived")
+    return out, notes, complete
 
 
 def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Loaded],
-                       budget: Deadline) -> List[Condition]:
+                       budget: Deadline, expand: bool = False) -> List[Condition]:
     """Every group of loaded loops that can carry two independent self-stresses at once."""
     out = []
     for idx in _groups(loops, budget):
@@ -150,5 +300,5 @@ def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Loaded],
         compat = _compatibilities(loops, idx)
         if compat is None:
             continue
-        out.append(_condition(mech, kcm, loops, idx, compat))
+        out.append(_condition(mech, kcm, loops, idx, compat, expand))
     return out

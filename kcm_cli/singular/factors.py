@@ -164,6 +164,11 @@ def sign_family(lengths: Sequence[sympy.Expr], deadline=None,
     return out
 
 
+def explicit_family(lengths: Sequence[sympy.Expr], deadline=None) -> List[sympy.Expr]:
+    """ρ_0 ± ρ_1 ± … with the roots kept (the ± form), first sign fixed, binary order."""
+    return _explicit_family([sympy.expand(l) for l in lengths if l != 0], deadline)
+
+
 def _explicit_family(nz, deadline=None):
     """nz[0] ± nz[1] ± …, first sign fixed, in binary sign order (each −l expanded once)."""
     pairs = [(l, sympy.expand(-l)) for l in nz[1:]]

@@ -147,8 +147,10 @@ class LoopStatics:
     closure: sympy.Expr = sympy.Integer(0)  # all-P loop: Im Π r_out r̄_in, zero when it closes
 
 
-def loop_statics(mech: Mechanism, walk: Chain, pose: Pose, deadline=None) -> LoopStatics:
-    """What a self-stress along one loop forces: its factors, pose relations, reading."""
+def loop_statics(mech: Mechanism, walk: Chain, pose: Pose, deadline=None,
+                 expand: bool = False) -> LoopStatics:
+    """What a self-stress along one loop forces: its factors, pose relations, reading
+    (`expand`: square-root arms multiplied out whatever the size, `sign_family`)."""
     joints = [mech.joint(j) for j in walk.joints]
     rj = [j.name for j in joints if is_centre(j)]
     pj = [j.name for j in joints if not is_centre(j)]
@@ -159,7 +161,7 @@ def loop_statics(mech: Mechanism, walk: Chain, pose: Pose, deadline=None) -> Loo
                            "dependent, a couple loads it in every configuration", True,
                            _angle_closure(mech, walk))
     lengths = declared_order(mech, [a.length for a in arms])
-    factors = tuple(sign_family(lengths, deadline))
+    factors = tuple(sign_family(lengths, deadline, expand))
     relations = _relations(mech, arms, joints)
     positions = _slide_positions(mech, joints, pose)
     parallel = tuple((a.link, a.parallel) for a in arms
