@@ -10,7 +10,7 @@ import sys
 
 import click
 
-from kcm_cli.cli.options import (Exit, Status, design_refused, format_option, full_option,
+from kcm_cli.cli.options import (Exit, Status, design_refused, expand_option, format_option, full_option,
                                  load_or_exit,
                                  mechanism_argument, parse_assignments, set_option,
                                  simplify_option, timeout_option)
@@ -132,7 +132,8 @@ def schema_cmd(fmt):
 @timeout_option
 @full_option
 @simplify_option("yes for text and latex, no for json")
-def analyze_cmd(file, fmt, deadline, simplify):
+@expand_option
+def analyze_cmd(file, fmt, deadline, simplify, expand):
     """Graph, KCM, reduced Jacobian and singular set.
 
     The report to read first: the mechanism, its graph counts, the KCM, the reduced
@@ -149,7 +150,7 @@ def analyze_cmd(file, fmt, deadline, simplify):
     show = _Stream(fmt) if fmt == "text" or (fmt == "latex"
                                             and not report.SETTINGS["standalone"]) else None
     try:
-        _stages(mech, stages, deadline, simplify, show)
+        _stages(mech, stages, deadline, simplify, show, expand)
     except TimeoutError as err:
         partial = getattr(err, "analysis", None)
         if partial is not None:
@@ -172,7 +173,7 @@ def analyze_cmd(file, fmt, deadline, simplify):
         raise Exit(Status.OUT_OF_TIME)
 
 
-def _stages(mech, stages, deadline, simplify: bool, show) -> None:
+def _stages(mech, stages, deadline, simplify: bool, show, expand: bool = False) -> None:
     """Run the stages in pipeline order into `stages`, showing each as it finishes."""
     from kcm_cli.kinematics.graph import build_graph
     from kcm_cli.kinematics.kcm import compile_kcm
@@ -187,7 +188,7 @@ def _stages(mech, stages, deadline, simplify: bool, show) -> None:
     show("equations", stages["kcm"], simplify=simplify)
     stages["reduction"] = reduce_kcm(stages["kcm"])
     show("reduced", stages["reduction"], simplify=simplify)
-    stages["analysis"] = analyse(mech, kcm=stages["kcm"], deadline=deadline)
+    stages["analysis"] = analyse(mech, kcm=stages["kcm"], deadline=deadline, expand=expand)
     show("conditions", stages["analysis"], pose_names=stages["kcm"].pose.names, mech=mech)
 
 

@@ -169,6 +169,15 @@ def timeout_option(f):
                         help="Time budget for the whole command; exit status 3, with what was finished, when it runs out.")(f)
 
 
+def expand_option(f):
+    """--expand: conditions with square-root arms multiplied out into polynomials, whatever
+    their size (by default only within the size budget; beyond, the ± form)."""
+    return click.option("--expand", is_flag=True,
+                        help="Multiply out conditions with square-root arms into polynomials "
+                             "whatever their size (default: only within 20,000 characters "
+                             "per factor; beyond, the ± form, each root positive).")(f)
+
+
 def mechanism_argument(f):
     return click.argument("file", type=click.Path(dir_okay=False))(f)
 

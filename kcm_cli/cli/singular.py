@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import click
 
-from kcm_cli.cli.options import (SEED, Exit, Status, format_option, full_option, load_or_exit,
-                                 mechanism_argument, status, timeout_option)
+from kcm_cli.cli.options import (SEED, Exit, Status, expand_option, format_option, full_option,
+                                 load_or_exit, mechanism_argument, status, timeout_option)
 
 
 def _run(file: str, fmt: str, deadline, witness: bool, seed: int, view: str,
-         crosscheck: bool = False):
+         crosscheck: bool = False, expand: bool = False):
     from kcm_cli import report
     from kcm_cli.kinematics.kcm import compile_kcm
     from kcm_cli.singular.analyse import PartialAnalysis, analyse
@@ -23,7 +23,8 @@ def _run(file: str, fmt: str, deadline, witness: bool, seed: int, view: str,
     try:
         with status("analysing", quiet=fmt == "json") as progress:
             budget = deadline.with_progress(progress)
-            analysis = analyse(mech, kcm=kcm, deadline=budget, crosscheck=crosscheck)
+            analysis = analyse(mech, kcm=kcm, deadline=budget, crosscheck=crosscheck,
+                               expand=expand)
             if witness:
                 from kcm_cli.numeric.witness import attach_witnesses
 
@@ -41,6 +42,7 @@ def _run(file: str, fmt: str, deadline, witness: bool, seed: int, view: str,
 
 
 def _options(f):
+    f = expand_option(f)
     f = click.option("--crosscheck", is_flag=True,
                      help="Also eliminate the pose parameters by a Gröbner basis of the reduced "
                           "system (small mechanisms; at most 60 s) and compare.")(f)
@@ -54,16 +56,16 @@ def _options(f):
 
 @click.command("grashof")
 @_options
-def grashof(file, fmt, deadline, witness, seed, crosscheck):
+def grashof(file, fmt, deadline, witness, seed, crosscheck, expand):
     """Grashof-type conditions: the designs whose C-space is singular (Eqs. 14, 19, 20)."""
-    _run(file, fmt, deadline, witness, seed, "grashof", crosscheck)
+    _run(file, fmt, deadline, witness, seed, "grashof", crosscheck, expand)
 
 
 @click.command("singular")
 @_options
-def singular(file, fmt, deadline, witness, seed, crosscheck):
+def singular(file, fmt, deadline, witness, seed, crosscheck, expand):
     """The singular set of the KCM on the C-space, by corank, with pose conditions (Eqs. 13, 18, 20)."""
-    _run(file, fmt, deadline, witness, seed, "singular", crosscheck)
+    _run(file, fmt, deadline, witness, seed, "singular", crosscheck, expand)
 
 
 COMMANDS = (grashof, singular)
