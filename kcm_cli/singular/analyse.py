@@ -220,7 +220,7 @@ def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadl
         _corank1(mech, kcm, sups, budget, conditions, loops, notes, overconstrained,
                  frozenset(search.overconstrained), search.pruned, expand, supports_of)
         conditions = _without_repeats(conditions, notes)
-        conditions.extend(corank2_conditions(mech, kcm, loops, budget, expand))
+        conditions.extend(corank2_conditions(mech, kcm, loops, budget, expand, notes))
         firsts = [c for c in conditions if c.corank == 1 and c.id in supports_of]
         pairs, pair_notes, pairs_complete = disjoint_pairs(mech, kcm, firsts, supports_of,
                                                            budget, expand)

@@ -23,7 +23,7 @@ from kcm_cli.deadline import Deadline
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
 from kcm_cli.kinematics.pose import cross, trig_normal
-from kcm_cli.singular.components import fiber, joint_order, rest_note
+from kcm_cli.singular.components import fiber, free_turns, joint_order, rest_note
 from kcm_cli.singular.conditions import Compact, Condition, SignedSum, System, Vanishes
 from kcm_cli.singular.factors import (EXPAND_BUDGET, design_factors, explicit_family, has_root,
                                       screen, sign_key)
@@ -183,6 +183,14 @@ def _design_sides(conds: Sequence[Condition], expand: bool):
     return tuple(sides), tuple(notes)
 
 
+def over_constrained(mech: Mechanism, sups: Sequence[Support]) -> int:
+    """How many equations beyond its freedom the unloaded rest puts on the supports loaded
+    together (0 when none): by counting, as for one support (`components.excess`)."""
+    union = Support(tuple(dict.fromkeys(c for s in sups for c in s.chains)))
+    return max(0, -fiber(mech, union.links, joint_order(mech, union.joints),
+                         free_turns(mech, union)))
+
+
 MAX_PAIRS = 2000  # pairs of supports looked at, at most (beyond: the analysis is incomplete)
 
 
@@ -259,6 +267,7 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
     conditions, notes, and whether every pair was looked at."""
     out: List[Condition] = []
     shared = 0
+    overloaded = 0
     looked = 0
     complete = True
     for a, b in combinations(firsts, 2):
@@ -274,12 +283,19 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
         if _mobile(mech, a, supports) & _mobile(mech, b, supports):
             shared += 1
             continue
+        if over_constrained(mech, [supports[a.id], supports[b.id]]):
+            overloaded += 1
+            continue
         out.append(_pair(mech, kcm, a, b, supports[a.id], supports[b.id], expand))
     notes = []
     if shared:
         notes.append(f"{shared} pair(s) of supports sharing a mobile link, not both loops, "
                      "not combined into corank-2 conditions (their compatibility is not "
                      "derived)")
+    if overloaded:
+        notes.append(f"{overloaded} pair(s) of supports sharing no mobile link over-constrained "
+                     "by the unloaded rest (by counting: the rest must close as well, a "
+                     "further equation on the design) not combined into corank-2 conditions")
     if not complete:
         notes.append(f"corank 2: only the first {max_pairs} pairs of supports were looked "
                      "at: corank-2 conditions may be missing")
@@ -290,15 +306,25 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
 
 
 def corank2_conditions(mech: Mechanism, kcm: KCM, loops: Sequence[Loaded],
-                       budget: Deadline, expand: bool = False) -> List[Condition]:
-    """Every group of loaded loops that can carry two independent self-stresses at once."""
+                       budget: Deadline, expand: bool = False,
+                       notes: Optional[List[str]] = None) -> List[Condition]:
+    """Every group of loaded loops that can carry two independent self-stresses at once
+    (groups the unloaded rest over-constrains, by counting, are counted in `notes`)."""
     out = []
+    overloaded = 0
     for idx in _groups(loops, budget):
         conds = [loops[i][2] for i in idx]
         if any(c.all_of is not None or c.system is not None or not c.factors for c in conds):
+            continue
+        if over_constrained(mech, [loops[i][0] for i in idx]):
+            overloaded += 1
             continue
         compat = _compatibilities(loops, idx)
         if compat is None:
             continue
         out.append(_condition(mech, kcm, loops, idx, compat, expand))
+    if overloaded and notes is not None:
+        notes.append(f"{overloaded} group(s) of loops over-constrained by the unloaded rest (by "
+                     "counting: the rest must close as well, a further equation on the "
+                     "design) not combined into corank-2 conditions")
     return out
