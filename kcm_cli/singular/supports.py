@@ -244,7 +244,7 @@ def _ordered(sups: Sequence[Support]) -> Tuple[Support, ...]:
     return tuple(sorted(sups, key=lambda s: (len(s.chains), s.order)))
 
 
-def search_supports(mech: Mechanism, max_visits: int = MAX_VISITS, deadline=None,
+def search_supports(mech: Mechanism, max_visits: Optional[int] = None, deadline=None,
                     count: bool = True) -> SupportSearch:
     """The candidate supports by structure, each once (connected sets of chains grown
     chain by chain from their first chain, as in Wernicke's ESU enumeration), pruned as
@@ -252,6 +252,7 @@ def search_supports(mech: Mechanism, max_visits: int = MAX_VISITS, deadline=None
     never completed; and, with `count`, a partial support whose every completion the
     count says is over-constrained (`_Counter.bound` < 0) is not grown further. Each
     candidate is counted (`_Counter.excess`) before any symbolic work."""
+    max_visits = MAX_VISITS if max_visits is None else max_visits
     deg = _degrees(mech)
     pool = [c for c in chains(mech) if all(l == mech.base or deg[l] >= 2 for l in c.ends)]
     base = mech.base
@@ -322,7 +323,7 @@ def search_supports(mech: Mechanism, max_visits: int = MAX_VISITS, deadline=None
     return SupportSearch(_ordered(found), _ordered(over), visits[0], complete, pruned[0])
 
 
-def supports(mech: Mechanism, max_visits: int = MAX_VISITS) -> Tuple[Tuple[Support, ...], bool]:
+def supports(mech: Mechanism, max_visits: Optional[int] = None) -> Tuple[Tuple[Support, ...], bool]:
     """All candidate supports (counted or not), smallest first; and whether the enumeration
     was complete."""
     s = search_supports(mech, max_visits, count=False)
