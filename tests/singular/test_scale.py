@@ -9,11 +9,14 @@ the answer; radical arms kept in their ± form.
   beyond the budget; its factors vanish at a design the independent oracle constructs with a
   self-stress on the loop, and not at the file's (regular) design.
 - A 7R loop with links off the x axis honours the time budget (exit as PartialAnalysis).
+- `kcm grashof --expand` multiplies the bent 6R's ± form out (slow): the product of its
+  polynomials is the product of every sign choice at random designs.
 """
 from __future__ import annotations
 
 import sys
 
+import numpy as np
 import pytest
 import sympy
 
@@ -84,3 +87,60 @@ def test_seven_r_off_axis_honours_the_deadline():
     # With time, every sign choice is a non-zero number: no singular design.
     a = analyse(mech)
     assert not a.conditions and any("never loaded" in n for n in a.notes)
+
+
+def _kcm_json(capsys, tmp_path, text, *args):
+    import json
+
+    from kcm_cli import cli
+
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    with pytest.raises(SystemExit) as e:
+        cli.main(["grashof", str(path), "--format", "json", *args])
+    out, err = capsys.readouterr()
+    assert e.value.code == 0, err
+    return json.loads(out)["conditions"]
+
+
+def _values(mech, factors, at):
+    """The JSON factors (Python syntax) at a design, as floats: evaluated as written."""
+    import math
+
+    env = {"__builtins__": {}, "sqrt": math.sqrt, "cos": math.cos, "sin": math.sin,
+           **{p.name: at[p.symbol] for p in mech.parameters}}
+    return [float(eval(f, env)) for f in factors]  # noqa: S307 (kcm's own output)
+
+
+@pytest.mark.slow
+def test_expand_multiplies_out_the_bent_6r(capsys, tmp_path):
+    """Three bent arms: the factors are over the budget, so kept in the ± form (31 sign
+    choices, each root positive, the all-plus one dropped); `--expand` gives polynomials
+    (no root), and their product equals the product of every sign choice (the ± factors and
+    the dropped one) at random designs, up to one constant."""
+    import random
+
+    text = generate.bent_6r(3)
+    mech = load_mechanism_text(text)
+    (pm,) = _kcm_json(capsys, tmp_path, text)
+    (ex,) = _kcm_json(capsys, tmp_path, text, "--expand")
+    assert all("sqrt" in f for f in pm["factors"]) and len(pm["factors"]) == 31
+    assert not any("sqrt" in f for f in ex["factors"])
+    assert max(len(f) for f in ex["factors"]) > EXPAND_BUDGET  # beyond the budget: on request
+    every = pm["factors"] + [d["factor"] for d in pm["dropped"]]
+    assert len(every) == 32 and len(ex["factors"]) == 4
+    rng = random.Random(7)
+    ratios = []
+    for _ in range(3):
+        at = {p.symbol: rng.uniform(0.5, 2.0) for p in mech.parameters}
+        a = np.prod(_values(mech, every, at))
+        b = np.prod(_values(mech, ex["factors"], at))
+        ratios.append(b / a)
+    assert max(abs(r - ratios[0]) for r in ratios) < 1e-8 * abs(ratios[0])
+    assert abs(abs(ratios[0]) - 1) < 1e-8  # no content divided out: the same product
+
+
+def test_expand_is_accepted_and_changes_nothing_without_roots(capsys, tmp_path):
+    """On a loop without square-root arms `--expand` gives the same factors."""
+    text = generate.bent_6r(0)
+    assert _kcm_json(capsys, tmp_path, text, "--expand") == _kcm_json(capsys, tmp_path, text)
