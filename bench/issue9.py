@@ -2,11 +2,12 @@
 """Issue 9 (symbolic half): `kcm grashof` on multi-loop mechanisms, paired with
 `python -c "import sympy"`.
 
-    python bench/issue9.py [--runs N] [--only six-bars|chains|bent|seven] [--chains 1-8]
+    python bench/issue9.py [--runs N] [--only six-bars|chains|bent|seven] [--chains 1-10]
                            [--json FILE]
 
 Families: the literature six-bars (tests/literature/*.yaml), chains of m four-bar loops
-(tests/strategies.py chained_fourbars(m), m = 1…8: the growth table), the 6R loop with r
+(tests/strategies.py chained_fourbars(m), m = 1…10: the growth table, with the supports
+found and the partial supports the search visited), the 6R loop with r
 bent arms (tests/literature/generate.py bent_6r(r), r = 0…6) and the 7R loop with links off
 the x axis under `--timeout 2` (issue 12 item 1: exit 3, on time). Each kcm run comes right
 after an `import sympy` run; the table gives medians and the median per-pair ratio, and for
@@ -70,7 +71,12 @@ def counts(kcm, path: Path, extra):
     except ValueError:
         return None
     c1 = [c for c in d["conditions"] if c["corank"] == 1]
+    from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.singular.supports import search_supports
+
+    s = search_supports(load_mechanism(path))
     return {"corank1": len(c1), "implicit": sum(1 for c in c1 if c["system"]),
+            "supports": len(s.supports), "visited": s.visited, "complete": d["complete"],
             "corank2": len(d["conditions"]) - len(c1),
             "longest factor": max((len(f) for c in c1 for f in c["factors"]), default=0)}
 
@@ -80,7 +86,7 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--only", action="append",
                     choices=["six-bars", "chains", "bent", "seven"])
-    ap.add_argument("--chains", default="1-8", help="m range of the chains, e.g. 1-4")
+    ap.add_argument("--chains", default="1-10", help="m range of the chains, e.g. 1-4")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     kcm, _ = kcmcli.command()
@@ -99,7 +105,8 @@ def main(argv=None) -> int:
                 ratio = f"{r['ratio']:.2f}" if r.get("ratio") else "-"
                 print(f"{label:28s} {secs:>9}  × import sympy {ratio:>5}  "
                       + ", ".join(f"{k} {r[k]}" for k in ("corank1", "implicit", "corank2",
-                                                            "longest factor") if k in r),
+                                                            "longest factor", "supports",
+                                                            "visited", "complete") if k in r),
                       flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
