@@ -52,7 +52,7 @@ def test_piped_text_has_every_expression_whole(rpr_outputs):
         for p in c["pose_conditions"]:
             assert any(p in line for line in lines), p
     assert count > 50 and "…" not in text and "characters;" not in text
-    assert max(len(l) for l in lines) > 10_000  # the corank-2 resultant, whole
+    assert max(len(l) for l in lines) > 3_000  # the corank-2 product of ± sign choices, whole
 
 
 def test_implicit_system_summarised(rpr_outputs):
