@@ -191,7 +191,7 @@ def over_constrained(mech: Mechanism, sups: Sequence[Support]) -> int:
                          free_turns(mech, union)))
 
 
-MAX_PAIRS = 2000  # pairs of supports looked at, at most (beyond: the analysis is incomplete)
+MAX_PAIRS = 50_000  # pairs of supports looked at, at most (beyond: the analysis is incomplete)
 
 
 def _mobile(mech: Mechanism, c: Condition, supports: Dict[str, Support]) -> FrozenSet[str]:
@@ -269,6 +269,7 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
     shared = 0
     overloaded = 0
     looked = 0
+    mobile = {c.id: _mobile(mech, c, supports) for c in firsts}
     complete = True
     for a, b in combinations(firsts, 2):
         if a.id.startswith("loop-") and b.id.startswith("loop-") and \
@@ -279,8 +280,9 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
         if looked > max_pairs:
             complete = False
             break
-        budget.check(f"corank 2: {a.id} with {b.id}")
-        if _mobile(mech, a, supports) & _mobile(mech, b, supports):
+        if looked % 64 == 0:
+            budget.check(f"corank 2: {a.id} with {b.id}")
+        if mobile[a.id] & mobile[b.id]:
             shared += 1
             continue
         if over_constrained(mech, [supports[a.id], supports[b.id]]):

@@ -324,10 +324,11 @@ def test_check_without_values_is_refused():
 
 @pytest.fixture(scope="module")
 def big(tmp_path_factory):
-    """Eight four-bar loops chained (17 mobile links, 25 joints, μ = 1): the full analysis
-    (36 + 28 conditions) takes about four seconds, more than the budgets below."""
-    path = tmp_path_factory.mktemp("big") / "chained8.yaml"
-    path.write_text(S.chained_fourbars(8))
+    """Twelve four-bar loops chained (25 mobile links, 37 joints, μ = 1): the full analysis
+    (78 + 11 conditions) takes several seconds, more than the budgets below (eight loops
+    finish in about one second since the supports are searched by structure)."""
+    path = tmp_path_factory.mktemp("big") / "chained12.yaml"
+    path.write_text(S.chained_fourbars(12))
     return str(path)
 
 
