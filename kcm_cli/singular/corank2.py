@@ -165,7 +165,8 @@ def _product(c: Condition, expand: bool) -> Tuple[sympy.Expr, Optional[str]]:
     if size <= EXPAND_BUDGET and size <= len(sympy.sstr(pm)):
         return prod, None
     return pm, (f"{c.id}: its part of 'all of' is the product of its ± sign choices, each "
-                f"root positive (multiplied out: {size} characters; --expand gives it)")
+                f"root positive (multiplied out, as --expand gives it, it has {size} "
+                "characters)")
 
 
 def _ruled_out_sum(f: sympy.Expr) -> bool:
@@ -259,6 +260,27 @@ def _pair(mech: Mechanism, kcm: KCM, a: Condition, b: Condition, sa: Support, sb
                 rest_note(mech, links)))
 
 
+def _is_loop_pair(a: Condition, b: Condition) -> bool:
+    return all(c.id.startswith("loop-") and c.system is None and c.all_of is None
+               for c in (a, b))
+
+
+def _one_wrench(mech: Mechanism, chain) -> bool:
+    """A chain of two joints or more with an R centre passes a wrench on one line (through
+    its centres, normal to its slides): two stresses are proportional on it."""
+    from kcm_cli.singular.statics import is_centre
+
+    return len(chain.joints) >= 2 and any(is_centre(mech.joint(j)) for j in chain.joints)
+
+
+def _covered(a: Condition, b: Condition, d: Optional[Condition], mobile) -> bool:
+    """Whether {a, d} or {b, d} is a pair this module combines (two loops, or two supports
+    sharing no mobile link)."""
+    if d is None or d.id in (a.id, b.id):
+        return False
+    return any(_is_loop_pair(x, d) or not (mobile[x.id] & mobile[d.id]) for x in (a, b))
+
+
 def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
                    supports: Dict[str, Support], budget: Deadline, expand: bool = False,
                    max_pairs: int = MAX_PAIRS) -> Tuple[List[Condition], List[str], bool]:
@@ -270,6 +292,8 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
     overloaded = 0
     looked = 0
     mobile = {c.id: _mobile(mech, c, supports) for c in firsts}
+    by_chains = {frozenset(supports[c.id].chains): c for c in firsts}
+    covered = 0
     complete = True
     for a, b in combinations(firsts, 2):
         if a.id.startswith("loop-") and b.id.startswith("loop-") and \
@@ -283,6 +307,16 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
         if looked % 64 == 0:
             budget.check(f"corank 2: {a.id} with {b.id}")
         if mobile[a.id] & mobile[b.id]:
+            ca, cb = frozenset(supports[a.id].chains), frozenset(supports[b.id].chains)
+            if any(_covered(a, b, by_chains.get((ca | cb) - {x}), mobile)
+                   for x in ca & cb if _one_wrench(mech, x)):
+                # λ_b − c λ_a cancels on the shared chain x (its wrench is one line, so
+                # the two are proportional there) and is a stress on the rest of
+                # the union, a listed support d: the stresses of {a, b} are those of
+                # {a, d} or {b, d}, a pair of loops or of disjoint supports (listed above
+                # when they can be loaded together).
+                covered += 1
+                continue
             shared += 1
             continue
         if over_constrained(mech, [supports[a.id], supports[b.id]]):
@@ -290,6 +324,10 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
             continue
         out.append(_pair(mech, kcm, a, b, supports[a.id], supports[b.id], expand))
     notes = []
+    if covered:
+        notes.append(f"{covered} pair(s) of supports sharing a chain carry the stresses of a "
+                     "pair combined above (a combination of their stresses cancels on the "
+                     "shared chain and loads a smaller listed support): not listed again")
     if shared:
         notes.append(f"{shared} pair(s) of supports sharing a mobile link, not both loops, "
                      "not combined into corank-2 conditions (their compatibility is not "

@@ -230,3 +230,15 @@ def test_corank2_all_of_keeps_the_pm_form_and_expand_multiplies_out():
     # The same zero set: the multiplied-out product equals the product of the sign choices
     # up to one constant.
     assert max(ratios) - min(ratios) < 1e-9 * max(abs(r) for r in ratios)
+
+
+def test_pairs_sharing_a_strut_reduce_to_the_loop_pair():
+    """Watt II: the all-joints support shares the dyad A0-B-A with loop 1 (and C-D-C0 with
+    loop 2); a combination of the two stresses cancels on the dyad and loads loop 2 (loop 1):
+    both pairs are the loop pair {loop 1, loop 2}, listed once, not again."""
+    mech = load_mechanism(LITERATURE / "watt2.yaml")
+    a = analyse(mech)
+    c2 = [c for c in a.conditions if c.corank == 2]
+    assert [c.id for c in c2] == ["corank2-loop-J0-J1-J2-J3+loop-J3-J4-J5-J6"]
+    assert any(n.startswith("2 pair(s) of supports sharing a chain carry") for n in a.notes)
+    assert not any("not both loops" in n for n in a.notes)
