@@ -460,7 +460,10 @@ def conditions(analysis, pose_names=None, view: str = "grashof", mech=None):
     if analysis.notes:
         parts.append(_kv([("notes", _lines(list(analysis.notes)))]))
     if not analysis.complete:
-        parts.append(T("Incomplete: the time budget ran out before the analysis finished.",
+        timed_out = any(n.startswith("unfinished") for n in analysis.notes)
+        parts.append(T("Incomplete: the time budget ran out before the analysis finished."
+                       if timed_out else
+                       "Incomplete: an enumeration stopped at its cap (see the notes).",
                        "bold"))
     return Group(*parts)
 

@@ -141,9 +141,9 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
                      "support containing one is over-constrained by the unloaded rest")
 
 
-def _closing_notes(kcm: KCM, sups, conditions) -> List[str]:
+def _closing_notes(kcm: KCM, sups, conditions, complete: bool = True) -> List[str]:
     notes = []
-    if not sups:
+    if not sups and complete:
         notes.append("no loop can carry a self-stress: the C-space is never singular")
     if kcm.c == kcm.p:
         notes.append("a structure (μ = 0): its configurations are isolated points, singular "
@@ -152,7 +152,7 @@ def _closing_notes(kcm: KCM, sups, conditions) -> List[str]:
         notes.append(f"over-constrained: c = {kcm.c} > p = {kcm.p}, so JF has corank at least "
                      f"{kcm.c - kcm.p} everywhere: every configuration, where the mechanism "
                      "assembles, is singular")
-    elif sups and not conditions:
+    elif sups and not conditions and complete:
         notes.append("no design of this family has a singular C-space")
     return notes
 
@@ -232,5 +232,5 @@ def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadl
             notes.append(_crosscheck(kcm, conditions, budget))
     except OutOfTime as e:
         raise unfinished(result(conditions), e.where) from None
-    notes.extend(_closing_notes(kcm, sups, conditions))
+    notes.extend(_closing_notes(kcm, sups, conditions, complete))
     return result(conditions)

@@ -116,6 +116,7 @@ def test_capped_search_is_incomplete(monkeypatch):
     a = analyse(mech)
     assert not a.complete
     assert any("stopped after" in n for n in a.notes)
+    assert not any("no design of this family" in n or "never singular" in n for n in a.notes)
 
 
 @pytest.mark.parametrize("m", [4, 5, 6])
