@@ -253,7 +253,7 @@ def witness_for(cond: Condition, mech: Mechanism, kcm: KCM, nk: NumericKCM, seed
     if cond.corank == 1:
         stress = [rows_of(kcm, cond.support)]
     else:
-        stress = [rows_of(kcm, loop) for loop in cond.loops[:2]]
+        stress = [rows_of(kcm, loop) for loop in cond.loops[:cond.corank]]
     extra = [factor] if factor is not None else []
     accept = None
     if factor is not None and len(cond.factors) > 1:

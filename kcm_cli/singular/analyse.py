@@ -19,7 +19,8 @@ from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
 from kcm_cli.singular.components import loop_condition, multi_condition
 from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
-from kcm_cli.singular.corank2 import Loaded, corank2_conditions, disjoint_pairs
+from kcm_cli.singular.corank2 import (Loaded, corank2_conditions, disjoint_pairs,
+                                      disjoint_triples)
 from kcm_cli.singular.factors import sign_key
 from kcm_cli.singular.statics import loop_statics
 from kcm_cli.singular.supports import Support, search_supports, walk_loop
@@ -222,11 +223,20 @@ def analyse(mech: Mechanism, kcm: Optional[KCM] = None, deadline: Optional[Deadl
         conditions = _without_repeats(conditions, notes)
         conditions.extend(corank2_conditions(mech, kcm, loops, budget, expand, notes))
         firsts = [c for c in conditions if c.corank == 1 and c.id in supports_of]
+        counts: dict = {}  # over-constraint counts of unions, shared by pairs and triples
         pairs, pair_notes, pairs_complete = disjoint_pairs(mech, kcm, firsts, supports_of,
-                                                           budget, expand)
+                                                           budget, expand, cache=counts)
         conditions.extend(pairs)
         notes.extend(pair_notes)
-        complete = complete and pairs_complete
+        triples, triple_notes, triples_complete = disjoint_triples(
+            mech, kcm, firsts, supports_of, budget, expand, cache=counts)
+        conditions.extend(triples)
+        notes.extend(triple_notes)
+        if len(firsts) >= 3:
+            notes.append("corank 3 from three supports two of which share a mobile link (other "
+                         "than three loops two of which enclose the third), and corank 4 or "
+                         "more, are not derived")
+        complete = complete and pairs_complete and triples_complete
         if crosscheck:
             budget.check("Gröbner cross-check")
             notes.append(_crosscheck(kcm, conditions, budget))

@@ -184,12 +184,21 @@ def _design_sides(conds: Sequence[Condition], expand: bool):
     return tuple(sides), tuple(notes)
 
 
-def over_constrained(mech: Mechanism, sups: Sequence[Support]) -> int:
+def over_constrained(mech: Mechanism, sups: Sequence[Support],
+                     cache: Optional[dict] = None) -> int:
     """How many equations beyond its freedom the unloaded rest puts on the supports loaded
-    together (0 when none): by counting, as for one support (`components.excess`)."""
-    union = Support(tuple(dict.fromkeys(c for s in sups for c in s.chains)))
-    return max(0, -fiber(mech, union.links, joint_order(mech, union.joints),
-                         free_turns(mech, union)))
+    together (0 when none): by counting, as for one support (`components.excess`).
+    `cache` (a dict kept by the caller) shares the counts between pairs and triples."""
+    chains = tuple(dict.fromkeys(c for s in sups for c in s.chains))
+    key = frozenset(chains)
+    if cache is not None and key in cache:
+        return cache[key]
+    union = Support(chains)
+    n = max(0, -fiber(mech, union.links, joint_order(mech, union.joints),
+                      free_turns(mech, union)))
+    if cache is not None:
+        cache[key] = n
+    return n
 
 
 MAX_PAIRS = 50_000  # pairs of supports looked at, at most (beyond: the analysis is incomplete)
@@ -210,21 +219,31 @@ def _renamed(system: System, tag: str, keep) -> System:
 def _pair(mech: Mechanism, kcm: KCM, a: Condition, b: Condition, sa: Support, sb: Support,
           expand: bool) -> Condition:
     """Two supports that share no mobile link, both in their singular configurations."""
-    joints = joint_order(mech, a.support + b.support)
-    links = list(dict.fromkeys(sa.links + sb.links))
+    return _together(mech, kcm, (a, b), (sa, sb), expand)
+
+
+_WORDS = {2: "two", 3: "three", 4: "four"}
+
+
+def _together(mech: Mechanism, kcm: KCM, conds: Sequence[Condition], sups: Sequence[Support],
+              expand: bool) -> Condition:
+    """Supports that pairwise share no mobile link, each in its singular configuration:
+    corank len(conds) (stresses on distinct supports are independent)."""
+    k = len(conds)
+    joints = joint_order(mech, [j for c in conds for j in c.support])
+    links = list(dict.fromkeys(l for s in sups for l in s.links))
     fib = max(0, fiber(mech, links, joints))
-    compact = Compact(a.compact_form.parts + b.compact_form.parts,
-                      a.compact_form.where + b.compact_form.where,
-                      a.compact_form.let + b.compact_form.let)
+    compact = Compact(tuple(p for c in conds for p in c.compact_form.parts),
+                      tuple(w for c in conds for w in c.compact_form.where),
+                      tuple(x for c in conds for x in c.compact_form.let))
     pose = set(kcm.pose.symbols)
-    explicit = [c for c in (a, b) if c.system is None]
-    implicit = [c for c in (a, b) if c.system is not None]
+    implicit = [c for c in conds if c.system is not None]
     notes: List[str] = []
     all_of = None
     system = None
     if not implicit:
         all_of = []
-        for c in (a, b):
+        for c in conds:
             if c.all_of is not None:
                 all_of.extend(c.all_of)
             else:
@@ -234,9 +253,9 @@ def _pair(mech: Mechanism, kcm: KCM, a: Condition, b: Condition, sa: Support, sb
         all_of = tuple(all_of)
     else:
         eqs, unknowns = [], []
-        for k, c in enumerate((a, b)):
+        for n, c in enumerate(conds):
             if c.system is not None:
-                sysm = _renamed(c.system, f"s{k + 1}", pose)
+                sysm = _renamed(c.system, f"s{n + 1}", pose)
                 eqs += sysm.equations
                 unknowns += sysm.unknowns
             elif c.all_of is not None:
@@ -244,20 +263,64 @@ def _pair(mech: Mechanism, kcm: KCM, a: Condition, b: Condition, sa: Support, sb
             else:
                 eqs.append(_product(c, expand)[0])
         system = System(tuple(eqs), tuple(dict.fromkeys(unknowns)),
-                        "the two supports' conditions together (they share no mobile link, "
-                        "so their singular configurations are independent): "
+                        f"the {_WORDS.get(k, k)} supports' conditions together (they share no "
+                        "mobile link, so their singular configurations are independent): "
                         + "; ".join(c.system.reason for c in implicit))
+    rest = rest_note(mech, links)
+    names = ", ".join("-".join(c.support) for c in conds[:-1]) + " and " + \
+        "-".join(conds[-1].support)
     return Condition(
-        id=f"corank2-{a.id}+{b.id}", corank=2, support=joints,
-        loops=(a.support, b.support), compact_form=compact, all_of=all_of, system=system,
-        pose_relations=a.pose_relations + b.pose_relations,
-        codimension=kcm.p - kcm.c + 2 - fib,
-        reading=(f"the supports {'-'.join(a.support)} and {'-'.join(b.support)} share no "
-                 "mobile link and are loaded at once, each in its singular configuration: a "
-                 "two-dimensional space of self-stresses"),
-        notes=tuple(notes) + rest_note(mech, links)
-        + tuple(n for n in a.notes + b.notes if "assembles" in n and n not in
-                rest_note(mech, links)))
+        id=f"corank{k}-" + "+".join(c.id for c in conds), corank=k, support=joints,
+        loops=tuple(c.support for c in conds), compact_form=compact, all_of=all_of,
+        system=system, pose_relations=tuple(r for c in conds for r in c.pose_relations),
+        codimension=kcm.p - kcm.c + k - fib,
+        reading=(f"the supports {names} share no mobile link and are loaded at once, each "
+                 f"in its singular configuration: a {_WORDS.get(k, k)}-dimensional space of "
+                 "self-stresses"),
+        notes=tuple(notes) + rest
+        + tuple(dict.fromkeys(n for c in conds for n in c.notes
+                              if "assembles" in n and n not in rest)))
+
+
+MAX_TRIPLES = 20_000  # triples of pairwise combinable supports looked at, at most
+
+
+def disjoint_triples(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
+                     supports: Dict[str, Support], budget: Deadline, expand: bool = False,
+                     max_triples: int = MAX_TRIPLES,
+                     cache: Optional[dict] = None) -> Tuple[List[Condition], List[str], bool]:
+    """Corank 3 from three corank-1 conditions of any kind whose supports pairwise share no
+    mobile link and which the unloaded rest does not over-constrain together."""
+    mobile = {c.id: _mobile(mech, c, supports) for c in firsts}
+    ok = {}
+    for a, b in combinations(range(len(firsts)), 2):
+        x, y = firsts[a], firsts[b]
+        ok[a, b] = not (mobile[x.id] & mobile[y.id]) and not over_constrained(
+            mech, [supports[x.id], supports[y.id]], cache)
+    out: List[Condition] = []
+    looked, overloaded, complete = 0, 0, True
+    for a, b, c in combinations(range(len(firsts)), 3):
+        if not (ok[a, b] and ok[a, c] and ok[b, c]):
+            continue
+        looked += 1
+        if looked > max_triples:
+            complete = False
+            break
+        if looked % 64 == 0:
+            budget.check("corank 3")
+        group = [firsts[a], firsts[b], firsts[c]]
+        if over_constrained(mech, [supports[g.id] for g in group], cache):
+            overloaded += 1
+            continue
+        out.append(_together(mech, kcm, group, [supports[g.id] for g in group], expand))
+    notes = []
+    if overloaded:
+        notes.append(f"{overloaded} triple(s) of supports over-constrained together by the "
+                     "unloaded rest (by counting) not combined into corank-3 conditions")
+    if not complete:
+        notes.append(f"corank 3: only the first {max_triples} triples were looked at: "
+                     "corank-3 conditions may be missing")
+    return out, notes, complete
 
 
 def _is_loop_pair(a: Condition, b: Condition) -> bool:
@@ -283,7 +346,8 @@ def _covered(a: Condition, b: Condition, d: Optional[Condition], mobile) -> bool
 
 def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
                    supports: Dict[str, Support], budget: Deadline, expand: bool = False,
-                   max_pairs: int = MAX_PAIRS) -> Tuple[List[Condition], List[str], bool]:
+                   max_pairs: int = MAX_PAIRS,
+                   cache: Optional[dict] = None) -> Tuple[List[Condition], List[str], bool]:
     """Corank 2 from pairs of corank-1 conditions of any kind whose supports share no
     mobile link, at least one of them not a plain loop (loop pairs are `_groups`'): the
     conditions, notes, and whether every pair was looked at."""
@@ -319,7 +383,7 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
                 continue
             shared += 1
             continue
-        if over_constrained(mech, [supports[a.id], supports[b.id]]):
+        if over_constrained(mech, [supports[a.id], supports[b.id]], cache):
             overloaded += 1
             continue
         out.append(_pair(mech, kcm, a, b, supports[a.id], supports[b.id], expand))
@@ -339,9 +403,6 @@ def disjoint_pairs(mech: Mechanism, kcm: KCM, firsts: Sequence[Condition],
     if not complete:
         notes.append(f"corank 2: only the first {max_pairs} pairs of supports were looked "
                      "at: corank-2 conditions may be missing")
-    if len(firsts) >= 3:
-        notes.append("corank 3 and higher (three or more supports loaded at once, beyond "
-                     "three loops two of which enclose the third) are not derived")
     return out, notes, complete
 
 

@@ -243,3 +243,22 @@ def test_pairs_sharing_a_strut_reduce_to_the_loop_pair():
     assert [c.id for c in c2] == ["corank2-loop-J0-J1-J2-J3+loop-J3-J4-J5-J6"]
     assert any(n.startswith("2 pair(s) of supports sharing a chain carry") for n in a.notes)
     assert not any("not both loops" in n for n in a.notes)
+
+
+def test_corank3_from_three_disjoint_supports():
+    """Four independent four-bars on one ground (tests/strategies.py fourbar_grid): every
+    three of the loops give a corank-3 condition (4 of them), all of their three sums; kcm's
+    numeric search for three stresses (one per loop) finds a design where σ_3/σ_max < 1e-7,
+    on all three conditions."""
+    from strategies import fourbar_grid
+    from kcm_cli.numeric.witness import relative_residual
+
+    mech = load_mechanism_text(fourbar_grid(2, 2))
+    a = analyse(mech)
+    c3 = [c for c in a.conditions if c.corank == 3]
+    assert len(c3) == 4
+    c = c3[0]
+    assert len(c.loops) == 3 and len(c.all_of) == 3
+    kcm, (u, delta, lams), rel = pair_witness(mech, c, seed=1)
+    assert rel[-3] < 1e-7 and rel[-4] > 1e-7  # three vanishing singular values, not four
+    assert relative_residual(c.all_of, mech, delta) < 1e-6
