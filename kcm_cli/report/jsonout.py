@@ -230,6 +230,13 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
         out["all_of"] = [expr(e) for e in c.all_of]
     if c.regions:
         out["region"] = [region(r, parameters) for r in c.regions]
+    for part in c.compact_form.parts:
+        if hasattr(part, "coefficients"):  # DoubleRoot (docs/json.md, `double_root`)
+            out["double_root"] = {
+                "variable": part.variable.name, "angle": part.angle,
+                "degree": part.degree,
+                "coefficients": [expr(a) for a in part.coefficients],
+                "discriminant": None if part.discriminant is None else expr(part.discriminant)}
     if c.compact_form.let:
         out["let"] = {str(x.symbol): [expr(t) for t in x.value.terms] for x in c.compact_form.let}
     out.update({

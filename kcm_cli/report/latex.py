@@ -15,7 +15,8 @@ import sympy
 from kcm_cli.io.model import pose_names
 from kcm_cli.report import names as _names
 from kcm_cli.singular.conditions import (AngleRelation, Compact, EveryDesign, ForcesBalance,
-                                         Implicit, JointsHold, LinesMeet, RestAssembles,
+                                         DoubleRoot, Implicit, JointsHold, LegAtExtreme,
+                                         LinesMeet, RestAssembles,
                                          SignedSum, SlideAtExtreme, StraightChain,
                                          StressBalances, Vanishes)
 
@@ -228,6 +229,8 @@ def relation(r, names: Dict, amp: str = "&") -> str:
         arms = " \\pm ".join(_term(t, names) for t in r.length.terms)
         return (f"\\lvert {ends} \\rvert {amp}= {arms} \\qquad "
                 + _text(f"(chain {_chain(r.joints)} straight)"))
+    if isinstance(r, LegAtExtreme):
+        return amp + _text(r.text())
     if isinstance(r, LinesMeet):
         return amp + _text("the lines of the chains " + ", ".join(_chain(c) for c in r.chains)
                            + " meet in one point (or are parallel)")
@@ -250,6 +253,10 @@ def _part(p, names: Dict) -> str:
         return f"{_names.latex(p.expr, names)} = 0"
     if isinstance(p, EveryDesign):
         return _text("every design")
+    if isinstance(p, DoubleRoot):
+        t = _names.latex(p.variable, names)
+        return (f"\\operatorname{{disc}}_{{{t}}} P({t}) = 0" + _text(", at a real double root, ")
+                + f"{t} = \\tan(" + _names.latex(sympy.Symbol(p.angle), names) + "/2)")
     if isinstance(p, Implicit):
         return (_text("implicit: poses exist where ") + ";\\ ".join(
             relation(r, names, amp="") for r in p.relations))
@@ -338,6 +345,12 @@ def _alternatives(c, names: Dict, order: Sequence[str]):
     if c.all_of is not None:
         return "and", [_names.latex(e, names, order) + " = 0" for e in c.all_of], \
             "all of"
+    roots = [p for p in c.compact_form.parts if isinstance(p, DoubleRoot)]
+    if roots:
+        t = _names.latex(roots[0].variable, names)
+        return "and", [f"a_{{{k}}} = " + _names.latex(a, names, order)
+                       for k, a in enumerate(roots[0].coefficients)], \
+            f"the coefficients of $P({t}) = \\sum_k a_k {t}^k$"
     if c.factors:
         alts = _signed_alternatives(c, names, order)
         if alts is None:

@@ -210,6 +210,11 @@ def chain_reading(mech: Mechanism, chain) -> str:
 def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
     """A self-stress loading several loops at once (the 3-RPR's fourth component): the
     chains' system when every chain is a strut, else the raw self-stress system."""
+    from kcm_cli.singular.platforms import platform_condition  # (it imports this module)
+
+    platform = platform_condition(mech, kcm, support, deadline)
+    if platform is not None:
+        return platform, None
     joints = joint_order(mech, support.joints)
     fib = fiber(mech, support.links, joints)
     pf = pinned_form(mech, support.chains, kcm.pose, deadline)

@@ -208,7 +208,37 @@ class Let:
         return f"{self.symbol} = {self.value.lhs_text()}"
 
 
-Part = Union[SignedSum, Vanishes, EveryDesign, Implicit]
+@dataclass(frozen=True)
+class DoubleRoot:
+    """P(t) has a double real root: the forward-kinematics polynomial of a platform held by
+    its three legs at their extreme lengths (`singular/platforms.py`), t = tan(φ/2) with φ
+    the pose angle `angle`; φ = π is t = ∞ (P's degree drops there).
+
+    `coefficients` are P's, constant first, in the design and the legs' lengths (the
+    condition's `Let` symbols: every sign choice of them is one branch); `poly` is P. `discriminant` is discriminant_t P when it fits the size
+    budget (`factors.EXPAND_BUDGET`), else None: the condition is then stated by P alone
+    and `kcm check` decides it from P's real roots."""
+
+    coefficients: Tuple[sympy.Expr, ...]
+    variable: sympy.Symbol
+    angle: str
+    discriminant: Optional[sympy.Expr] = None
+
+    @property
+    def poly(self) -> sympy.Expr:
+        return sympy.Add(*[c * self.variable ** k for k, c in enumerate(self.coefficients)])
+
+    @property
+    def degree(self) -> int:
+        return len(self.coefficients) - 1
+
+    def text(self) -> str:
+        t = self.variable.name
+        return (f"P({t}) has a double real root ({t} = tan({self.angle}/2), discriminant_{t} P"
+                f" = 0; P of degree {self.degree}, its coefficients in the condition)")
+
+
+Part = Union[SignedSum, Vanishes, EveryDesign, Implicit, DoubleRoot]
 
 
 @dataclass(frozen=True)
@@ -280,6 +310,28 @@ class StraightChain:
 
 
 @dataclass(frozen=True)
+class LegAtExtreme:
+    """A platform's leg at its extreme (`singular/platforms.py`): `kind` "distance", the
+    platform joint `ends[1]` at distance `length` from the base joint `ends[0]`'s centre;
+    or "line", the platform joint at signed distance `length` from the guide of the base
+    joint `ends[0]` (the rod perpendicular to it)."""
+
+    joints: Tuple[str, ...]
+    ends: Tuple[str, str]
+    kind: str
+    length: SignedSum
+
+    def text(self) -> str:
+        leg = "-".join(self.joints)
+        if self.kind == "line":
+            return (f"leg {leg} at its extreme: {self.ends[1]} at distance "
+                    f"{self.length.lhs_text()} from the guide of {self.ends[0]} (the rod "
+                    "perpendicular to it)")
+        return (f"leg {leg} at its extreme: |{self.ends[0]} {self.ends[1]}| = "
+                + self.length.lhs_text())
+
+
+@dataclass(frozen=True)
 class LinesMeet:
     """The force lines of three straight chains on one link meet in a point (or are
     parallel): three forces in equilibrium."""
@@ -322,8 +374,8 @@ class StressBalances:
         return "lambda^T JF = 0 on the loaded links, |lambda| = 1"
 
 
-PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, LinesMeet, ForcesBalance,
-                     JointsHold, StressBalances]
+PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, LegAtExtreme, LinesMeet,
+                     ForcesBalance, JointsHold, StressBalances]
 
 
 # ----------------------------------------------------------------------- the results
