@@ -52,6 +52,7 @@ from kcm_cli.numeric.check_result import CheckResult, ConditionCheck, Nearest, s
 from kcm_cli.numeric.check_system import check_system, pose_hint
 from kcm_cli.numeric.distance import (Fn, Space, canonical, first_order, is_linear, nearest_on,
                                       signed_sum_fns, split_factors)
+from kcm_cli.numeric.platform_check import double_root_candidates, double_root_of
 from kcm_cli.numeric.work import Work
 
 EXACT = 4  # factors per condition whose exact distance is computed (nearest first order)
@@ -332,6 +333,11 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             hints.append(dict(cond.witness.pose))
         if work.stop():
             rows.append((cond, "none", [], False, "not checked: the time budget ran out", hints))
+        elif double_root_of(cond) is not None:
+            cands, done = double_root_candidates(cond, space, by_name, work, mech)
+            note = search_note(done, cands[0] if cands else None,
+                               "no real design with a double root was reached")
+            rows.append((cond, "double_root", cands, done, note, hints))
         elif cond.factors or signed_sum_of(cond, space) is not None:
             cands, done = _factor_candidates(cond, space, by_name, work)
             note = search_note(done, cands[0] if cands else None,
@@ -389,7 +395,7 @@ def check_design(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = N
             if cond.corank == 1:
                 margin = min(margin, dist)
             continue
-        rz = verifier.realise(cond, cand, hints)
+        rz = verifier.realise(cond, cand, ([cand.pose] if cand.pose else []) + hints)
         if rz.found:
             realised[n] = _verified(cand, rz)
             if cond.corank == 1:

@@ -239,6 +239,9 @@ def condition(c, parameters: Sequence[str] = (), pose_names=None) -> Dict:
                 "discriminant": None if part.discriminant is None else expr(part.discriminant)}
     if c.compact_form.let:
         out["let"] = {str(x.symbol): [expr(t) for t in x.value.terms] for x in c.compact_form.let}
+        either = [str(x.symbol) for x in c.compact_form.let if x.either_sign]
+        if either:
+            out["let_either_sign"] = either
     out.update({
         "dropped": [{"factor": _names.ordered_sstr(f, parameters), "reason": r}
                     for f, r in c.dropped],

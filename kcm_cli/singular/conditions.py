@@ -203,9 +203,13 @@ class Let:
 
     symbol: sympy.Symbol
     value: SignedSum
+    either_sign: bool = False  # the first term's sign too (a platform's line leg: ±l1)
 
     def text(self) -> str:
-        return f"{self.symbol} = {self.value.lhs_text()}"
+        v = self.value.lhs_text()
+        if self.either_sign:
+            v = f"±{v}" if len(self.value.terms) == 1 else f"±({v})"
+        return f"{self.symbol} = {v}"
 
 
 @dataclass(frozen=True)
@@ -223,6 +227,11 @@ class DoubleRoot:
     variable: sympy.Symbol
     angle: str
     discriminant: Optional[sympy.Expr] = None
+    # The platform's position at a root, (x_num, y_num, den): x = x_num / den, y = y_num /
+    # den, expressions in cos and sin of the pose angle, the design and the legs' lengths
+    # (Cramer's rule); read by `kcm check` to seed its verification.
+    position: Optional[Tuple[sympy.Expr, sympy.Expr, sympy.Expr]] = field(default=None,
+                                                                          compare=False)
 
     @property
     def poly(self) -> sympy.Expr:

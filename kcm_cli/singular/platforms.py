@@ -149,7 +149,8 @@ C_PHI, S_PHI = sympy.symbols("c_phi s_phi", real=True)
 def fk_equation(legs: Sequence[Leg], lengths: Sequence[sympy.Expr], alg: _Algebra):
     """The platform's forward-kinematics equation in c = cos φ, s = sin φ (X, Y
     eliminated by Cramer's rule), an element of `alg`'s ring, with the legs' lengths
-    `lengths` (symbols or values)."""
+    `lengths` (symbols or values); and the platform's position (x_num, y_num, den) by
+    Cramer's rule (None for three line legs)."""
     c, s = alg.gen(C_PHI), alg.gen(S_PHI)
     lin = []  # (a, b, k): a X + b Y + k = 0
     circles = []
@@ -170,13 +171,15 @@ def fk_equation(legs: Sequence[Leg], lengths: Sequence[sympy.Expr], alg: _Algebr
     if not circles:
         (a1, b1, k1), (a2, b2, k2), (a3, b3, k3) = lin
         det = (a1 * (b2 * k3 - b3 * k2) - b1 * (a2 * k3 - a3 * k2) + k1 * (a2 * b3 - a3 * b2))
-        return alg.nf(det)
+        return alg.nf(det), None
     (a1, b1, k1), (a2, b2, k2) = lin[:2]
     det = a1 * b2 - a2 * b1
     xn = -(k1 * b2 - k2 * b1)  # X = xn / det
     yn = -(a1 * k2 - a2 * k1)
     w0, k0 = circles[0]
-    return alg.nf(xn ** 2 + yn ** 2 + 2 * det * (xn * w0[0] + yn * w0[1]) + det ** 2 * k0)
+    position = (alg.nf(xn), alg.nf(yn), alg.nf(det))
+    return alg.nf(xn ** 2 + yn ** 2 + 2 * det * (xn * w0[0] + yn * w0[1]) + det ** 2 * k0), \
+        position
 
 
 def in_t(eq, alg: _Algebra, deadline=None) -> Tuple[sympy.Expr, ...]:
@@ -256,10 +259,10 @@ def platform_condition(mech: Mechanism, kcm: KCM, support: Support,
     angle = kcm.pose.theta(platform).name
     exprs = [x for l in legs for x in l.anchor + l.point + (l.normal or ())] + list(lets_sym)
     alg = _Algebra(exprs, [T, C_PHI, S_PHI])
-    eq = fk_equation(legs, lets_sym, alg)
+    eq, position = fk_equation(legs, lets_sym, alg)
     if not eq:
         return None
-    lets = tuple(Let(sym, leg.length) for sym, leg in zip(lets_sym, legs))
+    lets = tuple(Let(sym, leg.length, leg.kind == "line") for sym, leg in zip(lets_sym, legs))
     fib = fiber(mech, support.links, joints)
     common = dict(
         id="support-" + "-".join(joints), corank=1, support=joints,
@@ -268,8 +271,9 @@ def platform_condition(mech: Mechanism, kcm: KCM, support: Support,
         + (LinesMeet(tuple(l.chain.joints for l in legs)),),
         codimension=kcm.p - kcm.c + 1 - max(fib, 0))
     kinds = "; ".join(_leg_reading(mech, l) for l in legs)
-    line_note = ("a line leg's length s_i takes either sign (the platform joint on either "
-                 "side of the guide)" if any(l.kind == "line" for l in legs) else None)
+    line_note = ("a line leg's length s_i takes either sign, its first term's too (the "
+                 "platform joint on either side of the guide)"
+                 if any(l.kind == "line" for l in legs) else None)
     if all(l.kind == "line" for l in legs):
         # A cos φ + B sin φ + K = 0: a double root iff A² + B² − K² = 0.
         ic, is_ = alg.ring.symbols.index(C_PHI), alg.ring.symbols.index(S_PHI)
@@ -281,9 +285,8 @@ def platform_condition(mech: Mechanism, kcm: KCM, support: Support,
             parts[key] += alg.ring({tuple(rest): coeff})
         if mon_degree(eq, ic, is_) > 1:
             return None
-        a, b, k = (parts[x] for x in "cs1")
-        poly_r = alg.nf(a ** 2 + b ** 2 - k ** 2)
-        poly = alg.expr(poly_r)
+        a, b, k = (sympy.factor_terms(alg.expr(parts[x])) for x in "cs1")
+        poly = a ** 2 + b ** 2 - k ** 2  # kept as the three squares: the compact form
         factors = []
         families = [_sign_choices(l) for l in legs]
         for choice in product(*families):
@@ -302,7 +305,10 @@ def platform_condition(mech: Mechanism, kcm: KCM, support: Support,
     coeffs = in_t(eq, alg, deadline)
     coeffs = tuple(c.xreplace({T: t}) for c in coeffs)
     disc = _discriminant(coeffs, t, deadline)
-    part = DoubleRoot(coeffs, t, angle, disc)
+    th = kcm.pose.theta(platform)
+    trig = {C_PHI: sympy.cos(th), S_PHI: sympy.sin(th)}
+    part = DoubleRoot(coeffs, t, angle, disc,
+                      tuple(alg.expr(p).xreplace(trig) for p in position))
     deg = len(coeffs) - 1
     return Condition(
         **common, compact_form=Compact((part,), let=lets),

@@ -1,0 +1,287 @@
+"""`kcm check` on a `DoubleRoot` condition (a platform's all-legs component): how close is
+the design to one whose forward-kinematics polynomial P has a double real root?
+
+P(t) = Σ a_k t^k, t = tan(φ/2), degree n, is read on the whole circle of φ as the
+trigonometric polynomial f(u) = cos^n(u) P(tan u) = Σ a_k sin^k(u) cos^(n−k)(u), u = φ/2
+(φ = π, t = ∞, is u = π/2: no special case). Its zeros are P's real roots (the platform's
+assembly modes); P has a double real root exactly where a critical value of f is 0.
+
+For each sign choice of the legs' lengths and each critical point u_c of f at δ0, the
+function g(δ) = f_δ(u_c(δ)) / N (u_c(δ) the critical point of f_δ reached by Newton's
+method from u_c(δ0); N the size of f's terms at δ0, a constant) has the `distance.Fn`
+interface: it vanishes exactly on the designs where that critical point is a double root,
+and by the envelope theorem (f'(u_c) = 0) its gradient is ∂f/∂δ at u = u_c, exact by
+complex-step differentiation of the lambdified coefficients. Each is one candidate "factor"
+of the condition, searched like any other (`distance.nearest_on`). Scale-free: every a_k
+is homogeneous of one degree in the lengths, so g is invariant under lengths ×1000 and its
+distances scale by 1000.
+"""
+from __future__ import annotations
+
+import math
+from itertools import product
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import sympy
+
+from kcm_cli.numeric.distance import Space, canonical
+from kcm_cli.singular.conditions import Condition, DoubleRoot
+from kcm_cli.singular.factors import sign_family
+
+GRID = 256  # samples of u ∈ [0, π) to bracket f's critical points
+
+
+def double_root_of(cond: Condition) -> Optional[DoubleRoot]:
+    """The condition's `DoubleRoot` part, when it has one."""
+    for p in cond.compact_form.parts:
+        if isinstance(p, DoubleRoot):
+            return p
+    return None
+
+
+def _laurent(n: int) -> np.ndarray:
+    """M with f(u) = Re Σ_j (M a)_j e^{i j u}, j = −n … n: sin^k cos^(n−k) in powers of z."""
+    from numpy.polynomial import polynomial as npoly
+
+    M = np.zeros((2 * n + 1, n + 1), complex)
+    s = np.array([-1.0, 0.0, 1.0]) / 2j  # (z² − 1)/(2i z): coefficients of z^0..z^2, / z
+    c = np.array([1.0, 0.0, 1.0]) / 2.0  # (z² + 1)/(2 z)
+    for k in range(n + 1):
+        p = np.array([1.0 + 0j])
+        for _ in range(k):
+            p = npoly.polymul(p, s)
+        for _ in range(n - k):
+            p = npoly.polymul(p, c)
+        M[:len(p), k] = p  # the coefficients of z^(m − n), m = 0 … 2n
+    return M
+
+
+class Trig:
+    """f and its u-derivatives from the coefficients a (constant first)."""
+
+    def __init__(self, n: int):
+        self.n = n
+        self.M = _laurent(n)
+        self.j = np.arange(-n, n + 1)
+
+    def derivs(self, a, u, orders=(0, 1, 2)):
+        b = self.M @ np.asarray(a)
+        e = np.exp(1j * np.outer(np.atleast_1d(u), self.j))
+        return [np.real(e @ (b * (1j * self.j) ** r)) for r in orders]
+
+    def critical(self, a) -> List[float]:
+        """Every critical point of f in [0, π) (bracketed on a grid, refined)."""
+        u = np.linspace(0.0, math.pi, GRID, endpoint=False)
+        d1 = self.derivs(a, u, (1,))[0]
+        out = []
+        for k in range(GRID):
+            k2 = (k + 1) % GRID
+            if d1[k] == 0 or d1[k] * d1[k2] < 0:
+                lo, hi = u[k], u[k] + math.pi / GRID
+                flo = d1[k]
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    fm = self.derivs(a, mid, (1,))[0][0]
+                    if (fm < 0) == (flo < 0):
+                        lo, flo = mid, fm
+                    else:
+                        hi = mid
+                out.append(0.5 * (lo + hi))
+        return out
+
+    def track(self, a, u0: float) -> float:
+        """The critical point of f reached by Newton's method from u0 (damped); u0 when
+        it does not settle."""
+        u = u0
+        for _ in range(50):
+            _, d1, d2 = (float(v[0]) for v in self.derivs(a, u, (0, 1, 2)))
+            if d2 == 0 or not math.isfinite(d2):
+                break
+            step = -d1 / d2
+            step = max(-0.2, min(0.2, step))
+            u += step
+            if abs(step) < 1e-15:
+                break
+        return u
+
+
+class Coefficients:
+    """P's coefficients at a design for one sign choice of the legs' lengths: the
+    coefficients lambdified once in (design, lengths), the lengths' values lambdified per
+    choice (numpy; complex arguments for complex-step gradients)."""
+
+    def __init__(self, coeff_fn, lengths_fn, params, n: int):
+        self.params = tuple(params)
+        self._c, self._s = coeff_fn, lengths_fn
+        self.n = n
+
+    def _eval(self, x):
+        s = self._s(x)
+        return self._c(x, *s)
+
+    def __call__(self, x) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            v = self._eval(np.asarray(x, float))
+        return np.array([complex(a) for a in np.broadcast_arrays(*v)]).real.reshape(-1)
+
+    def jac(self, x) -> np.ndarray:
+        """∂a_k/∂δ_i (rows k), complex step."""
+        x = np.asarray(x, float)
+        n = len(x)
+        h = 1e-30 * np.maximum(1.0, np.abs(x))
+        X = x[:, None] + 1j * np.diag(h)
+        with np.errstate(all="ignore"):
+            rows = [np.broadcast_to(np.asarray(v, dtype=complex), (n,)).imag / h
+                    for v in self._eval(X)]
+        return np.array(rows)
+
+
+class CriticalValue:
+    """g(δ) = f_δ(u_c(δ)) / N for one sign choice and one critical point (module
+    docstring), with the interface of `distance.Fn`."""
+
+    def __init__(self, coeffs: Coefficients, trig: Trig, u0: float, norm: float, label: str,
+                 choice: Tuple[sympy.Expr, ...]):
+        self.c, self.trig, self.u0, self.norm = coeffs, trig, u0, norm
+        self.params = coeffs.params
+        self.label, self.choice = label, choice
+        # not a polynomial in the design (distance.is_linear reads it so: curved)
+        self.expr = sympy.Function("double_root")(*coeffs.params)
+
+    def u(self, x) -> float:
+        return self.trig.track(self.c(x), self.u0)
+
+    def __call__(self, x) -> float:
+        a = self.c(x)
+        if not np.all(np.isfinite(a)):
+            return math.nan
+        u = self.trig.track(a, self.u0)
+        return float(self.trig.derivs(a, u, (0,))[0][0]) / self.norm
+
+    def grad(self, x) -> np.ndarray:
+        a = self.c(x)
+        u = self.trig.track(a, self.u0)
+        basis = np.sin(u) ** np.arange(self.c.n + 1) * np.cos(u) ** (self.c.n - np.arange(self.c.n + 1))
+        return (basis @ self.c.jac(x)) / self.norm
+
+
+def assemblies(coeffs: np.ndarray, tol: float = 1e-7) -> np.ndarray:
+    """The angles φ of P's real roots (numpy.roots; φ = π when P's degree drops: the
+    leading coefficient negligible against the others)."""
+    a = np.asarray(coeffs, float)
+    scale = float(np.max(np.abs(a))) if a.size else 0.0
+    if scale == 0:
+        return np.zeros(0)
+    n = len(a) - 1
+    while n > 0 and abs(a[n]) <= 1e-12 * scale:
+        n -= 1
+    r = np.roots(a[:n + 1][::-1]) if n > 0 else np.zeros(0)
+    real = r[np.abs(r.imag) <= tol * (1 + np.abs(r))].real
+    phis = list(2 * np.arctan(real))
+    if n < len(a) - 1:
+        phis.append(math.pi)
+    return np.sort(np.array(phis))
+
+
+def _choices(part: DoubleRoot, cond: Condition, by_name) -> List[Tuple[Dict, Tuple]]:
+    """Every sign choice of the lets: ({let symbol: value}, the values)."""
+    lets = cond.compact_form.let
+    fams = []
+    for x in lets:
+        fam = [canonical(v, by_name) for v in sign_family(list(x.value.terms))]
+        fams.append(fam + [sympy.expand(-v) for v in fam] if x.either_sign else fam)
+    out = []
+    for vals in product(*fams):
+        out.append(({x.symbol: v for x, v in zip(lets, vals)}, vals))
+    return out
+
+
+def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
+    """One `CriticalValue` per sign choice and critical point of f at δ0."""
+    part = double_root_of(cond)
+    trig = Trig(part.degree)
+    lets = [x.symbol for x in cond.compact_form.let]
+    named = {sympy.Symbol(k.name, real=True): k for k in lets}
+    coeffs = [canonical(c, by_name).xreplace(named) for c in part.coefficients]
+    coeff_fn = sympy.lambdify([list(space.params)] + lets, coeffs, modules="numpy", cse=True)
+    out = []
+    for sub, vals in _choices(part, cond, by_name):
+        lengths_fn = sympy.lambdify([list(space.params)], list(vals), modules="numpy")
+        cs = Coefficients(coeff_fn, lengths_fn, space.params, part.degree)
+        a0 = cs(space.x0)
+        if not np.all(np.isfinite(a0)) or not np.any(a0):
+            continue
+        norm = float(np.sum(np.abs(a0)))
+        label = ", ".join(f"{k} = {sympy.sstr(v)}" for k, v in zip(lets, vals))
+        for u0 in trig.critical(a0):
+            out.append(CriticalValue(cs, trig, u0, norm, label, vals))
+    return out
+
+
+def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, float]:
+    """The platform's pose at the critical point of `fn` at design x (a hint for the
+    verification): its angle, and its position by Cramer's rule when known."""
+    from kcm_cli.io.model import pose_names
+
+    part = double_root_of(cond)
+    phi = float(np.angle(np.exp(2j * fn.u(x))))
+    pose = {part.angle: phi}
+    if part.position is None:
+        return pose
+    link = next((l for l in mech.mobile_links if pose_names(l)[0] == part.angle), None)
+    if link is None:
+        return pose
+    th = sympy.Symbol(part.angle, real=True)
+    lets = [l.symbol for l in cond.compact_form.let]
+    by_name = {p.name: p.symbol for p in mech.parameters}
+    named = {sympy.Symbol(k.name, real=True): k for k in lets}
+    exprs = [canonical(e, by_name).xreplace(named) for e in part.position]
+    exprs = [e.xreplace({s: th for s in e.free_symbols if s.name == part.angle}) for e in exprs]
+    f = sympy.lambdify([list(mech.design_symbols)] + lets + [th], exprs, modules="numpy")
+    s_vals = sympy.lambdify([list(mech.design_symbols)], list(fn.choice), modules="numpy")(
+        np.asarray(x, float))
+    xn, yn, den = (float(np.real(v)) for v in f(np.asarray(x, float), *s_vals, phi))
+    if den != 0:
+        _, xname, yname = pose_names(link)
+        pose[xname], pose[yname] = xn / den, yn / den
+    return pose
+
+
+EXACT = 2  # critical values whose exact distance is computed (nearest to first order) ...
+MORE = 4  # ... and up to this many when within 1.5 × the nearest exact distance
+
+
+def double_root_candidates(cond: Condition, space: Space, by_name, work, mech):
+    """The nearest design on each of the most promising critical values, nearest first,
+    each with the platform's pose there (`Nearest.pose`, a hint for the verification); and
+    whether every one was looked at."""
+    from kcm_cli.numeric.check_result import Nearest
+    from kcm_cli.numeric.distance import first_order, nearest_on
+
+    fns = critical_fns(cond, space, by_name)
+    fos = [first_order(f, space.x0, space) for f in fns]
+    order = sorted(range(len(fns)), key=lambda k: fos[k])
+    cands = []
+    done = True
+    for n, k in enumerate(order[:MORE]):
+        if n and work.stop():
+            done = False
+            break
+        if n >= EXACT and (not cands or fos[k] > 1.5 * min(c.distance for c in cands)):
+            break
+        f = fns[k]
+        val = f(space.x0)
+        x = space.x0.copy() if val == 0 else nearest_on([f], space, work)
+        if x is None:
+            continue
+        try:
+            pose = platform_pose(cond, f, x, mech)
+        except (TypeError, ValueError, ZeroDivisionError):
+            pose = {}
+        text = f"double real root of P ({f.label}), {cond.compact_form.parts[0].angle} = " \
+               f"{pose.get(double_root_of(cond).angle, math.nan):.6g}"
+        cands.append(Nearest(cond.id, text, space.distance(x), space.as_dict(x), fos[k], val,
+                             pose=pose))
+    cands.sort(key=lambda c: c.distance)
+    return cands, done
