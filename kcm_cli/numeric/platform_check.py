@@ -18,6 +18,7 @@ distances scale by 1000.
 """
 from __future__ import annotations
 
+import functools
 import math
 from itertools import product
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -197,14 +198,24 @@ def _choices(part: DoubleRoot, cond: Condition, by_name) -> List[Tuple[Dict, Tup
     return out
 
 
+@functools.lru_cache(maxsize=16)
+def _lambdified(exprs: Tuple[sympy.Expr, ...], params: Tuple[sympy.Symbol, ...],
+                lets: Tuple[sympy.Symbol, ...], extra: Tuple[sympy.Symbol, ...] = ()):
+    """exprs as one numpy function of (design vector, *lets, *extra), made once per
+    condition (the coefficients of a sextic are long: cse keeps them fast)."""
+    by_name = {s.name: s for s in params + lets + extra}
+    named = [e.xreplace({s: by_name[s.name] for s in e.free_symbols if s.name in by_name})
+             for e in exprs]
+    return sympy.lambdify([list(params)] + list(lets) + list(extra), named, modules="numpy",
+                          cse=True)
+
+
 def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
     """One `CriticalValue` per sign choice and critical point of f at δ0."""
     part = double_root_of(cond)
     trig = Trig(part.degree)
     lets = [x.symbol for x in cond.compact_form.let]
-    named = {sympy.Symbol(k.name, real=True): k for k in lets}
-    coeffs = [canonical(c, by_name).xreplace(named) for c in part.coefficients]
-    coeff_fn = sympy.lambdify([list(space.params)] + lets, coeffs, modules="numpy", cse=True)
+    coeff_fn = _lambdified(part.coefficients, tuple(space.params), tuple(lets))
     out = []
     for sub, vals in _choices(part, cond, by_name):
         lengths_fn = sympy.lambdify([list(space.params)], list(vals), modules="numpy")
@@ -233,12 +244,8 @@ def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, floa
     if link is None:
         return pose
     th = sympy.Symbol(part.angle, real=True)
-    lets = [l.symbol for l in cond.compact_form.let]
-    by_name = {p.name: p.symbol for p in mech.parameters}
-    named = {sympy.Symbol(k.name, real=True): k for k in lets}
-    exprs = [canonical(e, by_name).xreplace(named) for e in part.position]
-    exprs = [e.xreplace({s: th for s in e.free_symbols if s.name == part.angle}) for e in exprs]
-    f = sympy.lambdify([list(mech.design_symbols)] + lets + [th], exprs, modules="numpy")
+    lets = tuple(l.symbol for l in cond.compact_form.let)
+    f = _lambdified(tuple(part.position), tuple(mech.design_symbols), lets, (th,))
     s_vals = sympy.lambdify([list(mech.design_symbols)], list(fn.choice), modules="numpy")(
         np.asarray(x, float))
     xn, yn, den = (float(np.real(v)) for v in f(np.asarray(x, float), *s_vals, phi))
@@ -279,8 +286,9 @@ def double_root_candidates(cond: Condition, space: Space, by_name, work, mech):
             pose = platform_pose(cond, f, x, mech)
         except (TypeError, ValueError, ZeroDivisionError):
             pose = {}
-        text = f"double real root of P ({f.label}), {cond.compact_form.parts[0].angle} = " \
-               f"{pose.get(double_root_of(cond).angle, math.nan):.6g}"
+        part = double_root_of(cond)
+        text = (f"discriminant_{part.variable} P ({f.label}; the double root at {part.angle} "
+                f"≈ {pose.get(part.angle, math.nan):.6g})")
         cands.append(Nearest(cond.id, text, space.distance(x), space.as_dict(x), fos[k], val,
                              pose=pose))
     cands.sort(key=lambda c: c.distance)
