@@ -230,6 +230,16 @@ def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
     return out
 
 
+def double_root_value(cond: Condition, mech, delta) -> Optional[float]:
+    """min |g| over the condition's critical values at the design `delta` (0 on it; None
+    when the condition is not a `DoubleRoot`)."""
+    if double_root_of(cond) is None:
+        return None
+    space = Space(mech, np.asarray(delta, float))
+    fns = critical_fns(cond, space, {p.name: p.symbol for p in mech.parameters})
+    return min((abs(f(space.x0)) for f in fns), default=math.inf)
+
+
 def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, float]:
     """The platform's pose at the critical point of `fn` at design x (a hint for the
     verification): its angle, and its position by Cramer's rule when known."""

@@ -318,6 +318,13 @@ def _witness_notes(cond: Condition, w: Witness, found, mech: Mechanism, kcm: KCM
         if rank != cond.codimension - (kcm.p - kcm.c):
             notes.append(f"at the witness the all-of conditions have rank {rank}, not "
                          f"{cond.codimension - (kcm.p - kcm.c)} as counted")
+    if w.found and not cond.factors and not cond.all_of:
+        from kcm_cli.numeric.platform_check import double_root_value
+
+        v = double_root_value(cond, mech, delta)
+        if v is not None and v > 1e-6:
+            notes.append(f"the witness design is not on the double-root condition (nearest "
+                         f"critical value of P {v:.1e})")
     if w.found and cond.system is not None:
         r = check_system(cond, mech, kcm, *found)
         if r > 1e-6:
