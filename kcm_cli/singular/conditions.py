@@ -18,7 +18,9 @@ Grashof-type condition, Eqs. 14, 19, 20). A condition says
     `all_of` (equations that hold together), `system` (implicit: some values of its
     unknowns solve every equation), and `dropped` (factors the assumptions rule out);
   - to read: `compact_form`, a `Compact` whose `parts` hold together (`SignedSum`
-    ρ_0 ± ρ_1 ± … = 0, `Vanishes` e = 0, `EveryDesign`, `Implicit`) and whose `where`
+    ρ_0 ± ρ_1 ± … = 0, `Vanishes` e = 0, `EveryDesign`, `Implicit`, `DoubleRoot` — a
+    platform's forward-kinematics polynomial has a double real root, decided from its
+    coefficients: neither `factors` nor a `system`) and whose `where`
     qualifiers restrict where it is realised (`RestAssembles`);
   - where it is realised: `regions`, one `Region` per branch (sign choice) of a factor,
     whose parts (`Closes`: polygon inequalities of an unloaded chain, or a `System`) must
@@ -35,8 +37,9 @@ How the model grows
   support's singular configuration) are `regions` (`singular/regions.py`): polygon
   inequalities "lower ≤ distance ≤ upper" with expressions in the design, or a `System`
   when no explicit form is known; `check` reads them next to the factors.
-- Explicit closed forms (resultants, discriminants of a forward-kinematics polynomial) are
-  `factors` whose compact part is a `Vanishes`; what stays implicit is a `system` whose
+- Explicit closed forms (resultants, the 3-PRR's A² + B² − C²) are `factors` whose compact
+  part is a `Vanishes`; a platform's double assembly is a `DoubleRoot` (P's coefficients;
+  its discriminant only within the size budget); what stays implicit is a `system` whose
   compact part is an `Implicit` listing its pose relations.
 - Corank κ ≥ 2 from any set of supports is one condition with `corank` κ, `all_of` the
   supports' equations and a `compact_form` whose parts are theirs, joined.
