@@ -424,9 +424,9 @@ def condition(c, parameters: Sequence[str] = ()):
     for part in c.compact_form.parts:
         if hasattr(part, "coefficients"):  # DoubleRoot: P's coefficients, t^0 first
             t = part.variable.name
-            rows.append((f"P({t})", [f"{t}^{k}: {show(a)}" for k, a in
+            rows.append((f"P({t})", [f"{t}^{k}: {expr(a)}" for k, a in
                                      enumerate(part.coefficients)]
-                         + ([f"discriminant: {show(part.discriminant)} = 0"]
+                         + ([f"discriminant: {expr(part.discriminant)} = 0"]
                             if part.discriminant is not None else []), ""))
     if c.regions:
         rows.append(("region", [f"{show(r.branch)} = 0: {r.text()}" for r in c.regions], ""))

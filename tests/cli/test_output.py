@@ -55,9 +55,16 @@ def test_piped_text_has_every_expression_whole(rpr_outputs):
     assert max(len(l) for l in lines) > 10_000  # the corank-2 resultant, whole
 
 
-def test_implicit_system_summarised(rpr_outputs):
-    text, _ = rpr_outputs
-    assert "a system of 4 equations in theta_link7, x_link7, y_link7:" in text
+def test_double_root_coefficients_whole(rpr_outputs):
+    """The all-legs component: P(t)'s coefficients, one line each, as JSON writes them
+    (it was an implicit system of 4 equations before issue 9)."""
+    text, doc = rpr_outputs
+    (c,) = [c for c in doc["conditions"] if "double_root" in c]
+    assert c["system"] is None and c["factors"] == [] and c["double_root"]["degree"] == 6
+    lines = text.splitlines()
+    for k, a in enumerate(c["double_root"]["coefficients"]):
+        assert any(f"t^{k}: {a}" in line for line in lines), k
+    assert "a system of 4 equations" not in text
 
 
 def _tty_console_output(document, full=False):

@@ -117,11 +117,13 @@ def test_3rpr_three_loops_fourth_component_and_corank2():
     for c in loops:
         assert c.codimension == 4  # μ + 1, as in Sec. 5.1
     assert sorted(len(c.factors) for c in loops) == [8, 32, 32]
-    # The fourth corank-1 component: all three legs loaded, reported implicitly.
-    (four,) = [c for c in by_corank[1] if c.system is not None]
-    assert four.support == tuple(f"J{i}" for i in range(1, 10))
-    assert {s.name for s in four.system.unknowns} == {"theta_link7", "x_link7", "y_link7"}
-    assert len(four.system.equations) == 4 and four.system.reason
+    # The fourth corank-1 component: all three legs loaded, the platform's double assembly
+    # (its forward-kinematics sextic; tests/singular/test_platforms.py checks it against
+    # an independent forward kinematics).
+    (four,) = [c for c in by_corank[1] if c.support == tuple(f"J{i}" for i in range(1, 10))]
+    assert four.system is None and not four.factors
+    (part,) = four.compact_form.parts
+    assert part.degree == 6 and part.angle == "theta_link7"
     # Eq. (20): the three loop conditions at once, with α = β = 0 mod π.
     (c2,) = by_corank[2]
     assert len(c2.all_of) == 5
