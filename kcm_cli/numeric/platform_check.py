@@ -138,33 +138,125 @@ class Coefficients:
         return np.array(rows)
 
 
-class CriticalValue:
-    """g(δ) = f_δ(u_c(δ)) / N for one sign choice and one critical point (module
-    docstring), with the interface of `distance.Fn`."""
+def _degree(kinds) -> int:
+    """n of f(u) = Σ a_k sin^k u cos^(n−k) u for the elimination below: 2K, K the power of
+    1 + t² its terms carry (by the structure: 1, 2, 4, 6 for 0 … 3 distance legs)."""
+    return 2 * {0: 1, 1: 2, 2: 4, 3: 6}[sum(k == "distance" for k in kinds)]
 
-    def __init__(self, coeffs: Coefficients, trig: Trig, u0: float, norm: float, label: str,
+
+@functools.lru_cache(maxsize=8)
+def _fit(n: int):
+    """(u samples, the least-squares map from f at them to the coefficients a_k)."""
+    m = 2 * n + 2
+    u = (np.arange(m) + 0.5) * math.pi / m
+    k = np.arange(n + 1)
+    basis = np.sin(u)[:, None] ** k * np.cos(u)[:, None] ** (n - k)
+    return u, np.linalg.pinv(basis)
+
+
+def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
+    """The platform's forward-kinematics equation as numbers (the elimination of
+    `singular.platforms.fk_equation`: X, Y by Cramer's rule) from the legs' geometry `geo`
+    (per leg: anchor x, y, point x, y, normal x, y; scalars or a batch) and `lengths`,
+    evaluated at sample angles and fitted: the coefficients a_k (constant first, along the
+    last axis) of f(u) = Σ a_k sin^k u cos^(n−k) u, u = φ/2 — cos^n(u) P(tan u) with P
+    times the powers of 1 + t² the symbolic P has removed: the same f. Linear in the
+    samples, so complex-step derivatives pass through exactly."""
+    n = _degree(kinds)
+    u, fit = _fit(n)
+    c, s = np.cos(2 * u), np.sin(2 * u)
+    ex = lambda v: np.asarray(v)[..., None]  # noqa: E731  (batch, samples)
+    lin, circles = [], []
+    for kind, (ax, ay, px, py, nx, ny), e in zip(kinds, geo, lengths):
+        ax, ay, px, py, nx, ny, e = (ex(v) for v in (ax, ay, px, py, nx, ny, e))
+        w = (c * px - s * py - ax, s * px + c * py - ay)
+        if kind == "line":
+            lin.append((nx, ny, w[0] * nx + w[1] * ny - e))
+        else:
+            circles.append((w, w[0] * w[0] + w[1] * w[1] - e * e))
+    for w, k in circles[1:]:
+        w0, k0 = circles[0]
+        lin.append((2.0 * (w[0] - w0[0]), 2.0 * (w[1] - w0[1]), k - k0))
+    if not circles:
+        (a1, b1, k1), (a2, b2, k2), (a3, b3, k3) = lin
+        eq = a1 * (b2 * k3 - b3 * k2) - b1 * (a2 * k3 - a3 * k2) + k1 * (a2 * b3 - a3 * b2)
+    else:
+        (a1, b1, k1), (a2, b2, k2) = lin[:2]
+        det = a1 * b2 - a2 * b1
+        xn = -(k1 * b2 - k2 * b1)
+        yn = -(a1 * k2 - a2 * k1)
+        w0, k0 = circles[0]
+        eq = xn * xn + yn * yn + 2.0 * det * (xn * w0[0] + yn * w0[1]) + det * det * k0
+    eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, u.shape))
+    return eq @ fit.T
+
+
+class LegGeometry:
+    """The legs' anchors, points and normals (`DoubleRoot.legs`) lambdified once, and the
+    forward-kinematics equation's coefficients from them at a design, for one sign choice of
+    the lengths (their values lambdified too); complex designs (complex-step gradients)
+    pass through."""
+
+    def __init__(self, part: DoubleRoot, params, lengths: Sequence[sympy.Expr]):
+        exprs = []
+        for leg in part.legs:
+            exprs += [*leg.anchor, *leg.point, *(leg.normal or (0, 0))]
+        self.kinds = [leg.kind for leg in part.legs]
+        self.params = tuple(params)
+        self._g = _lambdified(tuple(sympy.sympify(e) for e in exprs), self.params, ())
+        self._s = _lambdified(tuple(sympy.sympify(v) for v in lengths), self.params, ())
+
+    def coefficients(self, x) -> np.ndarray:
+        x = np.asarray(x)
+        with np.errstate(all="ignore"):
+            g = [np.asarray(v) for v in self._g(x)]
+            e = [np.asarray(v) for v in self._s(x)]
+        if not np.iscomplexobj(x):
+            g = [v.real if np.iscomplexobj(v) else v for v in g]
+            e = [v.real if np.iscomplexobj(v) else v for v in e]
+        shape = np.broadcast_shapes(*[v.shape for v in g + e])
+        g = [np.broadcast_to(v, shape) for v in g]
+        e = [np.broadcast_to(v, shape) for v in e]
+        geo = [g[6 * i:6 * i + 6] for i in range(len(self.kinds))]
+        return fk_coefficients(self.kinds, geo, e)
+
+
+class CriticalValue:
+    """g(δ) = f_δ(u_c(δ)) / N for one sign choice and one critical point u_c = φ_c / 2 of
+    f(u) = Σ a_k sin^k u cos^(n−k) u (module docstring), with the interface of
+    `distance.Fn`."""
+
+    def __init__(self, geo: LegGeometry, trig: Trig, u0: float, norm: float, label: str,
                  choice: Tuple[sympy.Expr, ...]):
-        self.c, self.trig, self.u0, self.norm = coeffs, trig, u0, norm
-        self.params = coeffs.params
+        self.geo, self.trig, self.u0, self.norm = geo, trig, u0, norm
+        self.params = geo.params
         self.label, self.choice = label, choice
         # not a polynomial in the design (distance.is_linear reads it so: curved)
-        self.expr = sympy.Function("double_root")(*coeffs.params)
+        self.expr = sympy.Function("double_root")(*geo.params)
 
     def u(self, x) -> float:
-        return self.trig.track(self.c(x), self.u0)
+        return self.trig.track(self.geo.coefficients(np.asarray(x, float)), self.u0)
+
+    def phi(self, x) -> float:
+        return 2.0 * self.u(x)
 
     def __call__(self, x) -> float:
-        a = self.c(x)
+        a = self.geo.coefficients(np.asarray(x, float))
         if not np.all(np.isfinite(a)):
             return math.nan
         u = self.trig.track(a, self.u0)
         return float(self.trig.derivs(a, u, (0,))[0][0]) / self.norm
 
     def grad(self, x) -> np.ndarray:
-        a = self.c(x)
-        u = self.trig.track(a, self.u0)
-        basis = np.sin(u) ** np.arange(self.c.n + 1) * np.cos(u) ** (self.c.n - np.arange(self.c.n + 1))
-        return (basis @ self.c.jac(x)) / self.norm
+        x = np.asarray(x, float)
+        u = self.u(x)  # f'(u_c) = 0: the gradient is ∂f/∂δ at u_c (envelope theorem)
+        n = len(x)
+        h = 1e-30 * np.maximum(1.0, np.abs(x))
+        X = x[:, None] + 1j * np.diag(h)
+        A = self.geo.coefficients(X)  # (n, deg + 1): one design per column of X
+        k = np.arange(self.trig.n + 1)
+        basis = np.sin(u) ** k * np.cos(u) ** (self.trig.n - k)
+        return (np.asarray(A).reshape(n, -1) @ basis).imag / h / self.norm
 
 
 def assemblies(coeffs: np.ndarray, tol: float = 1e-7) -> np.ndarray:
@@ -213,20 +305,19 @@ def _lambdified(exprs: Tuple[sympy.Expr, ...], params: Tuple[sympy.Symbol, ...],
 def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
     """One `CriticalValue` per sign choice and critical point of f at δ0."""
     part = double_root_of(cond)
-    trig = Trig(part.degree)
     lets = [x.symbol for x in cond.compact_form.let]
-    coeff_fn = _lambdified(part.coefficients, tuple(space.params), tuple(lets))
     out = []
     for sub, vals in _choices(part, cond, by_name):
-        lengths_fn = sympy.lambdify([list(space.params)], list(vals), modules="numpy")
-        cs = Coefficients(coeff_fn, lengths_fn, space.params, part.degree)
-        a0 = cs(space.x0)
+        by_let = dict(zip(lets, vals))
+        geo = LegGeometry(part, space.params, [by_let[leg.length] for leg in part.legs])
+        a0 = geo.coefficients(space.x0)
         if not np.all(np.isfinite(a0)) or not np.any(a0):
             continue
+        trig = Trig(len(a0) - 1)
         norm = float(np.sum(np.abs(a0)))
         label = ", ".join(f"{k} = {sympy.sstr(v)}" for k, v in zip(lets, vals))
         for u0 in trig.critical(a0):
-            out.append(CriticalValue(cs, trig, u0, norm, label, vals))
+            out.append(CriticalValue(geo, trig, u0, norm, label, vals))
     return out
 
 
@@ -246,7 +337,7 @@ def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, floa
     from kcm_cli.io.model import pose_names
 
     part = double_root_of(cond)
-    phi = float(np.angle(np.exp(2j * fn.u(x))))
+    phi = float(np.angle(np.exp(1j * fn.phi(x))))
     pose = {part.angle: phi}
     if part.position is None:
         return pose

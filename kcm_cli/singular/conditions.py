@@ -216,6 +216,20 @@ class Let:
 
 
 @dataclass(frozen=True)
+class PlatformLeg:
+    """One leg of a platform at its extreme, in the base frame (`singular/platforms.py`):
+    q = (x, y) + R(θ) `point` the platform joint; "distance": |q − `anchor`| = `length`;
+    "line": `normal` · (q − `anchor`) = `length` (`normal` the guide's unit normal).
+    `length` is the condition's `Let` symbol of this leg."""
+
+    kind: str
+    anchor: Tuple[sympy.Expr, sympy.Expr]
+    point: Tuple[sympy.Expr, sympy.Expr]
+    normal: Optional[Tuple[sympy.Expr, sympy.Expr]]
+    length: sympy.Symbol
+
+
+@dataclass(frozen=True)
 class DoubleRoot:
     """P(t) has a double real root: the forward-kinematics polynomial of a platform held by
     its three legs at their extreme lengths (`singular/platforms.py`), t = tan(φ/2) with φ
@@ -235,6 +249,9 @@ class DoubleRoot:
     # (Cramer's rule); read by `kcm check` to seed its verification.
     position: Optional[Tuple[sympy.Expr, sympy.Expr, sympy.Expr]] = field(default=None,
                                                                           compare=False)
+    # The legs P comes from (its coefficients are their elimination): `kcm check` evaluates
+    # the same polynomial from them, as numbers, fast.
+    legs: Tuple[PlatformLeg, ...] = field(default=(), compare=False)
 
     @property
     def poly(self) -> sympy.Expr:

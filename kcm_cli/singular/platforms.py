@@ -34,7 +34,7 @@ from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
 from kcm_cli.kinematics.pose import cross, trig_normal
 from kcm_cli.singular.conditions import (Compact, Condition, DoubleRoot, LegAtExtreme, Let,
-                                         LinesMeet, SignedSum, Vanishes)
+                                         LinesMeet, PlatformLeg, SignedSum, Vanishes)
 from kcm_cli.singular.factors import EXPAND_BUDGET, screen, sign_family, tidy
 from kcm_cli.singular.statics import arms_along, is_centre, length
 from kcm_cli.singular.supports import Chain, Support
@@ -308,7 +308,9 @@ def platform_condition(mech: Mechanism, kcm: KCM, support: Support,
     th = kcm.pose.theta(platform)
     trig = {C_PHI: sympy.cos(th), S_PHI: sympy.sin(th)}
     part = DoubleRoot(coeffs, t, angle, disc,
-                      tuple(alg.expr(p).xreplace(trig) for p in position))
+                      tuple(alg.expr(p).xreplace(trig) for p in position),
+                      tuple(PlatformLeg(l.kind, l.anchor, l.point, l.normal, sym)
+                            for l, sym in zip(legs, lets_sym)))
     deg = len(coeffs) - 1
     return Condition(
         **common, compact_form=Compact((part,), let=lets),

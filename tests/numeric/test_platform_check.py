@@ -87,7 +87,7 @@ def test_condition_vanishes_on_a_constructed_design(name):
     k = int(np.argmin([abs(f(space.x0)) for f in fns]))
     assert abs(fns[k](space.x0)) < 1e-9
     # ... at the platform angle of the oracle's singular configuration
-    phi = 2 * fns[k].u(space.x0)
+    phi = fns[k].phi(space.x0)
     assert abs(np.angle(np.exp(1j * (phi - c.pose[double_root_of(cond).angle])))) < 1e-5
     space0 = Space(mech, np.array([float(p.value) for p in mech.parameters]))
     assert min(abs(f(space0.x0)) for f in critical_fns(cond, space0, by_name)) > 1e-4
