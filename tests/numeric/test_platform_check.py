@@ -149,3 +149,41 @@ def test_kcm_check_cli_on_a_constructed_design(name):
         obj = json.loads(out.stdout)
         on = [x for x in obj["conditions"] if x["id"] == ALL]
         assert on and on[0]["on"]
+
+
+@pytest.mark.parametrize("name", FILES + ["mechanisms/3rrr.yaml"])
+def test_geometry_evaluation_is_the_reported_polynomial(name):
+    """`kcm check` evaluates f from the legs' geometry; it is the same function of φ as the
+    reported P(t) on the circle (cos^6(φ/2) P(tan(φ/2))), at seeded random designs and every
+    sign choice."""
+    import sympy
+
+    from kcm_cli.numeric.platform_check import LegGeometry, _choices
+
+    mech, a, cond = _setup(name)
+    part = double_root_of(cond)
+    by_name = {p.name: p.symbol for p in mech.parameters}
+    lets = [x.symbol for x in cond.compact_form.let]
+    coeff = sympy.lambdify([list(mech.design_symbols)] + lets, [
+        c.xreplace({s: by_name.get(s.name, s) for s in c.free_symbols})
+        for c in part.coefficients])
+    rng = np.random.default_rng(2)
+    x0 = np.array([float(p.value) for p in mech.parameters])
+    u = np.linspace(0.05, 3.1, 9)
+    for _ in range(2):
+        x = x0 * (1 + 0.2 * rng.uniform(-1, 1, len(x0)))
+        for sub, vals in _choices(part, cond, by_name):
+            by_let = dict(zip(lets, vals))
+            geo = LegGeometry(part, tuple(mech.design_symbols),
+                              [by_let[leg.length] for leg in part.legs])
+            A = geo.coefficients(x)
+            n = len(A) - 1
+            k = np.arange(n + 1)
+            f_geo = (np.sin(u)[:, None] ** k * np.cos(u)[:, None] ** (n - k)) @ A
+            svals = [float(sympy.N(v.xreplace({p.symbol: xv for p, xv in
+                                                zip(mech.parameters, x)}))) for v in vals]
+            P = np.array(coeff(x, *svals), float)
+            m = len(P) - 1
+            j = np.arange(m + 1)
+            f_sym = (np.sin(u)[:, None] ** j * np.cos(u)[:, None] ** (m - j)) @ P
+            assert np.allclose(f_geo, f_sym, rtol=1e-8, atol=1e-9 * np.max(np.abs(P)))
