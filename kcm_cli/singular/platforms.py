@@ -184,7 +184,8 @@ def fk_equation(legs: Sequence[Leg], lengths: Sequence[sympy.Expr], alg: _Algebr
 
 def in_t(eq, alg: _Algebra, deadline=None) -> Tuple[sympy.Expr, ...]:
     """eq(c, s) on the circle as a polynomial in t = tan(φ/2): (1 + t²)^m eq with the
-    factors 1 + t² that the circle brings removed; its coefficients, constant first."""
+    factors 1 + t² that the circle brings removed; its coefficients, constant first, and
+    its number of terms."""
     c, s, t = alg.gen(C_PHI), alg.gen(S_PHI), alg.gen(T)
     ic, is_ = alg.ring.symbols.index(C_PHI), alg.ring.symbols.index(S_PHI)
     m = max((mon[ic] + mon[is_] for mon in eq.monoms()), default=0)
@@ -216,7 +217,7 @@ def in_t(eq, alg: _Algebra, deadline=None) -> Tuple[sympy.Expr, ...]:
         rest[it] = 0
         by_k[k] = by_k.get(k, alg.ring.zero) + alg.ring({tuple(rest): coeff})
     deg = max(by_k, default=0)
-    return tuple(alg.expr(by_k.get(k, alg.ring.zero)) for k in range(deg + 1))
+    return tuple(alg.expr(by_k.get(k, alg.ring.zero)) for k in range(deg + 1)), len(out)
 
 
 def _fresh(mech: Mechanism, stem: str, n: int) -> Tuple[sympy.Symbol, ...]:
@@ -302,9 +303,9 @@ def platform_condition(mech: Mechanism, kcm: KCM, support: Support,
                      f"double assembly, A cos {angle} + B sin {angle} = C with A² + B² = C²"),
             notes=rest_note(mech, support.links) + tuple(x for x in (line_note,) if x)
             + ("the factors are the sign choices of the legs' lengths (one per choice)",))
-    coeffs = in_t(eq, alg, deadline)
+    coeffs, terms = in_t(eq, alg, deadline)
     coeffs = tuple(c.xreplace({T: t}) for c in coeffs)
-    disc = _discriminant(coeffs, t, deadline)
+    disc = _discriminant(coeffs, t, terms, deadline)
     th = kcm.pose.theta(platform)
     trig = {C_PHI: sympy.cos(th), S_PHI: sympy.sin(th)}
     part = DoubleRoot(coeffs, t, angle, disc,
@@ -345,15 +346,15 @@ def _leg_reading(mech: Mechanism, leg: Leg) -> str:
             f"{', '.join(j.name for j in inner if not is_centre(j))}, |{a} {b}| = {arms}")
 
 
-def _discriminant(coeffs: Sequence[sympy.Expr], t: sympy.Symbol, deadline=None
+def _discriminant(coeffs: Sequence[sympy.Expr], t: sympy.Symbol, terms: int, deadline=None
                   ) -> Optional[sympy.Expr]:
-    """discriminant_t P when P's coefficients are small enough that it fits the budget
-    (estimated before computing: its degree 2n − 2 in the coefficients), else None."""
+    """discriminant_t P when P is small enough that it fits the budget (estimated before
+    computing from P's number of terms, at least ~10 characters each, and the
+    discriminant's degree 2n − 2 in the coefficients), else None."""
     n = len(coeffs) - 1
     if n < 1:
         return None
-    size = sum(len(sympy.sstr(c)) for c in coeffs)
-    if size * (2 * n - 2) > EXPAND_BUDGET:
+    if 10 * terms * (2 * n - 2) > EXPAND_BUDGET:
         return None
     d = sympy.discriminant(sympy.Add(*[c * t ** k for k, c in enumerate(coeffs)]), t)
     d = trig_normal(d)
