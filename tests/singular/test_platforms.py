@@ -249,3 +249,88 @@ def test_3prp_is_left_to_the_implicit_system():
     component stays what it was (no DoubleRoot)."""
     mech, a = _analysis(str(LITERATURE / "3prp.yaml"))
     assert not any(isinstance(p, DoubleRoot) for c in a.conditions for p in c.compact_form.parts)
+
+
+MIXED = """
+name: 2-RRR 1-PRR
+description: two R-R-R legs and one P-R-R leg (a test platform).
+parameters:
+  l1: {positive: true, value: 1.6}
+  l2: {positive: true, value: 1.5}
+  l3: {positive: true, value: 1.1}
+  l4: {positive: true, value: 1.4}
+  l5: {positive: true, value: 1.3}
+  b1: {positive: true, value: 3.5}
+  g3x: {value: 1.5}
+  g3y: {positive: true, value: 3.2}
+  nu3: {angle: true, value: 0.4}
+  a1: {positive: true, value: 1.2}
+  a3x: {value: 0.5}
+  a3y: {positive: true, value: 0.9}
+links: [ground, link1, link2, link3, link4, link5, link6, link7]
+base: ground
+joints:
+  - {name: J1, type: R, links: [link1, ground], points: [[0, 0], [0, 0]]}
+  - {name: J2, type: R, links: [link2, ground], points: [[0, 0], [b1, 0]]}
+  - {name: J3, type: P, links: [link3, ground], points: [[0, 0], [g3x, g3y]],
+     directions: [[1, 0], ["cos(nu3)", "sin(nu3)"]]}
+  - {name: J4, type: R, links: [link4, link1], points: [[0, 0], [l1, 0]]}
+  - {name: J5, type: R, links: [link5, link2], points: [[0, 0], [l2, 0]]}
+  - {name: J6, type: R, links: [link6, link3], points: [[0, 0], [0, 0]]}
+  - {name: J7, type: R, links: [link4, link7], points: [[l4, 0], [0, 0]]}
+  - {name: J8, type: R, links: [link5, link7], points: [[l5, 0], [a1, 0]]}
+  - {name: J9, type: R, links: [link6, link7], points: [[l3, 0], [a3x, a3y]]}
+"""
+
+
+def test_mixed_legs_roots_are_the_platform_poses():
+    """Two distance legs and one line leg: P's real roots are the poses a direct
+    least-squares solve of the three leg equations finds (seeded designs built to
+    assemble), for every sign choice."""
+    from scipy.optimize import least_squares
+
+    from kcm_cli.io.loader import load_mechanism_text
+
+    mech = load_mechanism_text(MIXED)
+    (cond,) = [c for c in analyse(mech).conditions if c.id == ALL]
+    (part,) = cond.compact_form.parts
+    assert isinstance(part, DoubleRoot)
+    assert [r.kind for r in cond.pose_relations if isinstance(r, LegAtExtreme)] == \
+        ["distance", "distance", "line"]
+    rng = np.random.default_rng(4)
+    found = 0
+    for _ in range(2):
+        d = _perturbed(mech, rng, 0.1)
+        # put the platform at a random pose with legs 1, 2 straight and leg 3 at distance l3
+        x, y, phi = rng.uniform(0.8, 1.8), rng.uniform(0.8, 1.8), rng.uniform(-1, 1)
+        c, s = math.cos(phi), math.sin(phi)
+        Pp = [(0.0, 0.0), (d["a1"], 0.0), (d["a3x"], d["a3y"])]
+        q = [(x + c * p[0] - s * p[1], y + s * p[0] + c * p[1]) for p in Pp]
+        for (a, b), B, qi in ((("l1", "l4"), (0.0, 0.0), q[0]), (("l2", "l5"), (d["b1"], 0.0), q[1])):
+            D = math.hypot(qi[0] - B[0], qi[1] - B[1])
+            d[a] = 0.5 * D
+            d[b] = D - d[a]
+        n3 = (-math.sin(d["nu3"]), math.cos(d["nu3"]))
+        d["l3"] = abs(n3[0] * (q[2][0] - d["g3x"]) + n3[1] * (q[2][1] - d["g3y"]))
+        fams = [sign_family(list(x_.value.terms)) for x_ in cond.compact_form.let]
+        fams[2] = fams[2] + [sympy.expand(-v) for v in fams[2]]
+        for choice in product(*fams):
+            subs = {p.symbol: d[p.name] for p in mech.parameters}
+            e = [float(sympy.N(v.xreplace(subs))) for v in choice]
+
+            def r(z):
+                X, Y, ph = z
+                cc, ss = math.cos(ph), math.sin(ph)
+                qq = [(X + cc * p[0] - ss * p[1], Y + ss * p[0] + cc * p[1]) for p in Pp]
+                return [qq[0][0] ** 2 + qq[0][1] ** 2 - e[0] ** 2,
+                        (qq[1][0] - d["b1"]) ** 2 + qq[1][1] ** 2 - e[1] ** 2,
+                        n3[0] * (qq[2][0] - d["g3x"]) + n3[1] * (qq[2][1] - d["g3y"]) - e[2]]
+
+            mine = _phis_of(_p_of(mech, cond, d, choice))
+            for _ in range(30):
+                z0 = [rng.uniform(-3, 5), rng.uniform(-3, 5), rng.uniform(-math.pi, math.pi)]
+                sol = least_squares(r, z0, xtol=1e-15, ftol=1e-15, gtol=1e-15)
+                if max(abs(v) for v in sol.fun) < 1e-10:
+                    assert np.min(np.abs(np.angle(np.exp(1j * (mine - sol.x[2]))))) < 1e-6
+                    found += 1
+    assert found > 0
