@@ -4,17 +4,22 @@ the design to one whose forward-kinematics polynomial P has a double real root?
 P(t) = Σ a_k t^k, t = tan(φ/2), degree n, is read on the whole circle of φ as the
 trigonometric polynomial f(u) = cos^n(u) P(tan u) = Σ a_k sin^k(u) cos^(n−k)(u), u = φ/2
 (φ = π, t = ∞, is u = π/2: no special case). Its zeros are P's real roots (the platform's
-assembly modes); P has a double real root exactly where a critical value of f is 0.
+assembly modes, `assemblies`); P has a double real root exactly where a critical value of f
+is 0. f is evaluated from the legs' geometry (`DoubleRoot.legs`: the same elimination as
+the symbolic one, in numbers, at sample angles, fitted exactly to the basis above; tests
+check it equals the reported P on the circle) — the sextic's printed coefficients are long,
+the geometry is a dozen short expressions.
 
 For each sign choice of the legs' lengths and each critical point u_c of f at δ0, the
 function g(δ) = f_δ(u_c(δ)) / N (u_c(δ) the critical point of f_δ reached by Newton's
-method from u_c(δ0); N the size of f's terms at δ0, a constant) has the `distance.Fn`
-interface: it vanishes exactly on the designs where that critical point is a double root,
-and by the envelope theorem (f'(u_c) = 0) its gradient is ∂f/∂δ at u = u_c, exact by
-complex-step differentiation of the lambdified coefficients. Each is one candidate "factor"
-of the condition, searched like any other (`distance.nearest_on`). Scale-free: every a_k
-is homogeneous of one degree in the lengths, so g is invariant under lengths ×1000 and its
-distances scale by 1000.
+method from u_c(δ0); N the size of f's coefficients at δ0, a constant) has the
+`distance.Fn` interface: it vanishes exactly on the designs where that critical point is a
+double root, and by the envelope theorem (f'(u_c) = 0) its gradient is ∂f/∂δ at u = u_c,
+exact by complex-step differentiation through the (real) arithmetic. Each is one candidate
+"factor" of the condition, searched like any other (`distance.nearest_on`); the
+verification (`numeric.realise`) is seeded with the platform's pose at the double root.
+Scale-free: every coefficient is homogeneous of one degree in the lengths, so g is
+invariant under lengths ×1000 and its distances scale by 1000.
 """
 from __future__ import annotations
 
@@ -105,37 +110,6 @@ class Trig:
             if abs(step) < 1e-15:
                 break
         return u
-
-
-class Coefficients:
-    """P's coefficients at a design for one sign choice of the legs' lengths: the
-    coefficients lambdified once in (design, lengths), the lengths' values lambdified per
-    choice (numpy; complex arguments for complex-step gradients)."""
-
-    def __init__(self, coeff_fn, lengths_fn, params, n: int):
-        self.params = tuple(params)
-        self._c, self._s = coeff_fn, lengths_fn
-        self.n = n
-
-    def _eval(self, x):
-        s = self._s(x)
-        return self._c(x, *s)
-
-    def __call__(self, x) -> np.ndarray:
-        with np.errstate(all="ignore"):
-            v = self._eval(np.asarray(x, float))
-        return np.array([complex(a) for a in np.broadcast_arrays(*v)]).real.reshape(-1)
-
-    def jac(self, x) -> np.ndarray:
-        """∂a_k/∂δ_i (rows k), complex step."""
-        x = np.asarray(x, float)
-        n = len(x)
-        h = 1e-30 * np.maximum(1.0, np.abs(x))
-        X = x[:, None] + 1j * np.diag(h)
-        with np.errstate(all="ignore"):
-            rows = [np.broadcast_to(np.asarray(v, dtype=complex), (n,)).imag / h
-                    for v in self._eval(X)]
-        return np.array(rows)
 
 
 def _degree(kinds) -> int:

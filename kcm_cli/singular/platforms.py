@@ -32,7 +32,7 @@ import sympy
 
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
-from kcm_cli.kinematics.pose import cross, trig_normal
+from kcm_cli.kinematics.pose import trig_normal
 from kcm_cli.singular.conditions import (Compact, Condition, DoubleRoot, LegAtExtreme, Let,
                                          LinesMeet, PlatformLeg, SignedSum, Vanishes)
 from kcm_cli.singular.factors import EXPAND_BUDGET, screen, sign_family, tidy
