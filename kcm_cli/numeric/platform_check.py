@@ -208,17 +208,28 @@ class CriticalValue:
         # not a polynomial in the design (distance.is_linear reads it so: curved)
         self.expr = sympy.Function("double_root")(*geo.params)
 
+    def _at(self, x):
+        """(coefficients, u_c) at x; the last one kept (value and gradient are asked for at
+        the same design in turn)."""
+        x = np.asarray(x, float)
+        key = x.tobytes()
+        if getattr(self, "_last", None) is not None and self._last[0] == key:
+            return self._last[1], self._last[2]
+        a = self.geo.coefficients(x)
+        u = self.trig.track(a, self.u0) if np.all(np.isfinite(a)) else math.nan
+        self._last = (key, a, u)
+        return a, u
+
     def u(self, x) -> float:
-        return self.trig.track(self.geo.coefficients(np.asarray(x, float)), self.u0)
+        return self._at(x)[1]
 
     def phi(self, x) -> float:
         return 2.0 * self.u(x)
 
     def __call__(self, x) -> float:
-        a = self.geo.coefficients(np.asarray(x, float))
-        if not np.all(np.isfinite(a)):
+        a, u = self._at(x)
+        if not np.all(np.isfinite(a)) or not math.isfinite(u):
             return math.nan
-        u = self.trig.track(a, self.u0)
         return float(self.trig.derivs(a, u, (0,))[0][0]) / self.norm
 
     def grad(self, x) -> np.ndarray:
