@@ -67,6 +67,7 @@ from kcm_cli.numeric.check_result import CheckResult, ConditionCheck, Nearest, s
 from kcm_cli.numeric.check_system import check_system, pose_hint
 from kcm_cli.numeric.distance import (Fn, Space, canonical, first_order, is_linear, nearest_on,
                                       signed_sum_fns, split_factors)
+from kcm_cli.numeric.platform_check import double_root_candidates, double_root_of
 from kcm_cli.numeric.work import Work
 
 EXACT = 4  # factors per condition whose exact distance is computed (nearest first order)
@@ -306,6 +307,11 @@ def _candidates(cond: Condition, space: Space, by_name, work: Work, verifier: "V
         hints.append(dict(cond.witness.pose))
     if work.stop():
         return _Row(cond, "none", [], False, "not checked: the time budget ran out", hints)
+    if double_root_of(cond) is not None:
+        cands, done = double_root_candidates(cond, space, by_name, work, verifier.mech)
+        note = search_note(done, cands[0] if cands else None,
+                           "no real design with a double root was reached")
+        return _Row(cond, "double_root", cands, done, note, hints)
     if cond.factors or signed_sum_of(cond, space) is not None:
         cands, fns, done = _factor_candidates(cond, space, by_name, work)
         note = search_note(done, cands[0] if cands else None,
@@ -460,7 +466,7 @@ class _Verification:
         if self.tries.get(n, 0) >= VERIFY:
             return
         self.tries[n] = self.tries.get(n, 0) + 1
-        rz = self.verifier.realise(row.cond, cand, row.hints)
+        rz = self.verifier.realise(row.cond, cand, ([cand.pose] if cand.pose else []) + row.hints)
         if rz.found:
             self._accept(n, _verified(cand, rz))
         else:

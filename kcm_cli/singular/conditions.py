@@ -18,7 +18,9 @@ Grashof-type condition, Eqs. 14, 19, 20). A condition says
     `all_of` (equations that hold together), `system` (implicit: some values of its
     unknowns solve every equation), and `dropped` (factors the assumptions rule out);
   - to read: `compact_form`, a `Compact` whose `parts` hold together (`SignedSum`
-    ρ_0 ± ρ_1 ± … = 0, `Vanishes` e = 0, `EveryDesign`, `Implicit`) and whose `where`
+    ρ_0 ± ρ_1 ± … = 0, `Vanishes` e = 0, `EveryDesign`, `Implicit`, `DoubleRoot` — a
+    platform's forward-kinematics polynomial has a double real root, decided from its
+    coefficients: neither `factors` nor a `system`) and whose `where`
     qualifiers restrict where it is realised (`RestAssembles`);
   - where it is realised: `regions`, one `Region` per branch (sign choice) of a factor,
     whose parts (`Closes`: polygon inequalities of an unloaded chain, or a `System`) must
@@ -35,8 +37,9 @@ How the model grows
   support's singular configuration) are `regions` (`singular/regions.py`): polygon
   inequalities "lower ≤ distance ≤ upper" with expressions in the design, or a `System`
   when no explicit form is known; `check` reads them next to the factors.
-- Explicit closed forms (resultants, discriminants of a forward-kinematics polynomial) are
-  `factors` whose compact part is a `Vanishes`; what stays implicit is a `system` whose
+- Explicit closed forms (resultants, the 3-PRR's A² + B² − C²) are `factors` whose compact
+  part is a `Vanishes`; a platform's double assembly is a `DoubleRoot` (P's coefficients;
+  its discriminant only within the size budget); what stays implicit is a `system` whose
   compact part is an `Implicit` listing its pose relations.
 - Corank κ ≥ 2 from any set of supports is one condition with `corank` κ, `all_of` the
   supports' equations and a `compact_form` whose parts are theirs, joined.
@@ -203,12 +206,68 @@ class Let:
 
     symbol: sympy.Symbol
     value: SignedSum
+    either_sign: bool = False  # the first term's sign too (a platform's line leg: ±l1)
 
     def text(self) -> str:
-        return f"{self.symbol} = {self.value.lhs_text()}"
+        v = self.value.lhs_text()
+        if self.either_sign:
+            v = f"±{v}" if len(self.value.terms) == 1 else f"±({v})"
+        return f"{self.symbol} = {v}"
 
 
-Part = Union[SignedSum, Vanishes, EveryDesign, Implicit]
+@dataclass(frozen=True)
+class PlatformLeg:
+    """One leg of a platform at its extreme, in the base frame (`singular/platforms.py`):
+    q = (x, y) + R(θ) `point` the platform joint; "distance": |q − `anchor`| = `length`;
+    "line": `normal` · (q − `anchor`) = `length` (`normal` the guide's unit normal).
+    `length` is the condition's `Let` symbol of this leg."""
+
+    kind: str
+    anchor: Tuple[sympy.Expr, sympy.Expr]
+    point: Tuple[sympy.Expr, sympy.Expr]
+    normal: Optional[Tuple[sympy.Expr, sympy.Expr]]
+    length: sympy.Symbol
+
+
+@dataclass(frozen=True)
+class DoubleRoot:
+    """P(t) has a double real root: the forward-kinematics polynomial of a platform held by
+    its three legs at their extreme lengths (`singular/platforms.py`), t = tan(φ/2) with φ
+    the pose angle `angle`; φ = π is t = ∞ (P's degree drops there).
+
+    `coefficients` are P's, constant first, in the design and the legs' lengths (the
+    condition's `Let` symbols: every sign choice of them is one branch); `poly` is P. `discriminant` is discriminant_t P when it fits the size
+    budget (`factors.EXPAND_BUDGET`), else None: the condition is then stated by P alone
+    and `kcm check` decides it from P's real roots."""
+
+    coefficients: Tuple[sympy.Expr, ...]
+    variable: sympy.Symbol
+    angle: str
+    discriminant: Optional[sympy.Expr] = None
+    # The platform's position at a root, (x_num, y_num, den): x = x_num / den, y = y_num /
+    # den, expressions in cos and sin of the pose angle, the design and the legs' lengths
+    # (Cramer's rule); read by `kcm check` to seed its verification.
+    position: Optional[Tuple[sympy.Expr, sympy.Expr, sympy.Expr]] = field(default=None,
+                                                                          compare=False)
+    # The legs P comes from (its coefficients are their elimination): `kcm check` evaluates
+    # the same polynomial from them, as numbers, fast.
+    legs: Tuple[PlatformLeg, ...] = field(default=(), compare=False)
+
+    @property
+    def poly(self) -> sympy.Expr:
+        return sympy.Add(*[c * self.variable ** k for k, c in enumerate(self.coefficients)])
+
+    @property
+    def degree(self) -> int:
+        return len(self.coefficients) - 1
+
+    def text(self) -> str:
+        t = self.variable.name
+        return (f"P({t}) has a double real root ({t} = tan({self.angle}/2), discriminant_{t} P"
+                f" = 0; P of degree {self.degree}, its coefficients in the condition)")
+
+
+Part = Union[SignedSum, Vanishes, EveryDesign, Implicit, DoubleRoot]
 
 
 @dataclass(frozen=True)
@@ -290,6 +349,28 @@ class ThroughPin(StraightChain):
 
 
 @dataclass(frozen=True)
+class LegAtExtreme:
+    """A platform's leg at its extreme (`singular/platforms.py`): `kind` "distance", the
+    platform joint `ends[1]` at distance `length` from the base joint `ends[0]`'s centre;
+    or "line", the platform joint at signed distance `length` from the guide of the base
+    joint `ends[0]` (the rod perpendicular to it)."""
+
+    joints: Tuple[str, ...]
+    ends: Tuple[str, str]
+    kind: str
+    length: SignedSum
+
+    def text(self) -> str:
+        leg = "-".join(self.joints)
+        if self.kind == "line":
+            return (f"leg {leg} at its extreme: {self.ends[1]} at distance "
+                    f"{self.length.lhs_text()} from the guide of {self.ends[0]} (the rod "
+                    "perpendicular to it)")
+        return (f"leg {leg} at its extreme: |{self.ends[0]} {self.ends[1]}| = "
+                + self.length.lhs_text())
+
+
+@dataclass(frozen=True)
 class LinesMeet:
     """The force lines of three straight chains on one link meet in a point (or are
     parallel): three forces in equilibrium."""
@@ -345,9 +426,8 @@ class StressBalances:
         return "lambda^T JF = 0 on the loaded links, |lambda| = 1"
 
 
-PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, ThroughPin, LinesMeet,
-                     ForcesBalance,
-                     MomentsBalance, JointsHold, StressBalances]
+PoseRelation = Union[AngleRelation, SlideAtExtreme, StraightChain, ThroughPin, LegAtExtreme,
+                     LinesMeet, ForcesBalance, MomentsBalance, JointsHold, StressBalances]
 
 
 # ----------------------------------------------------------------------- the results

@@ -1,0 +1,381 @@
+"""`kcm check` on a `DoubleRoot` condition (a platform's all-legs component): how close is
+the design to one whose forward-kinematics polynomial P has a double real root?
+
+P(t) = Σ a_k t^k, t = tan(φ/2), degree n, is read on the whole circle of φ as the
+trigonometric polynomial f(u) = cos^n(u) P(tan u) = Σ a_k sin^k(u) cos^(n−k)(u), u = φ/2
+(φ = π, t = ∞, is u = π/2: no special case). Its zeros are P's real roots (the platform's
+assembly modes, `assemblies`); P has a double real root exactly where a critical value of f
+is 0. f is evaluated from the legs' geometry (`DoubleRoot.legs`: the same elimination as
+the symbolic one, in numbers, at sample angles, fitted exactly to the basis above; tests
+check it equals the reported P on the circle) — the sextic's printed coefficients are long,
+the geometry is a dozen short expressions.
+
+For each sign choice of the legs' lengths and each critical point u_c of f at δ0, the
+function g(δ) = f_δ(u_c(δ)) / N (u_c(δ) the critical point of f_δ reached by Newton's
+method from u_c(δ0); N the size of f's coefficients at δ0, a constant) has the
+`distance.Fn` interface: it vanishes exactly on the designs where that critical point is a
+double root, and by the envelope theorem (f'(u_c) = 0) its gradient is ∂f/∂δ at u = u_c,
+exact by complex-step differentiation through the (real) arithmetic. Each is one candidate
+"factor" of the condition, searched like any other (`distance.nearest_on`); the
+verification (`numeric.realise`) is seeded with the platform's pose at the double root.
+Scale-free: every coefficient is homogeneous of one degree in the lengths, so g is
+invariant under lengths ×1000 and its distances scale by 1000.
+"""
+from __future__ import annotations
+
+import functools
+import math
+from itertools import product
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import sympy
+
+from kcm_cli.numeric.distance import Space, canonical
+from kcm_cli.singular.conditions import Condition, DoubleRoot
+from kcm_cli.singular.factors import sign_family
+
+GRID = 256  # samples of u ∈ [0, π) to bracket f's critical points
+
+
+def double_root_of(cond: Condition) -> Optional[DoubleRoot]:
+    """The condition's `DoubleRoot` part, when it has one."""
+    for p in cond.compact_form.parts:
+        if isinstance(p, DoubleRoot):
+            return p
+    return None
+
+
+def _laurent(n: int) -> np.ndarray:
+    """M with f(u) = Re Σ_j (M a)_j e^{i j u}, j = −n … n: sin^k cos^(n−k) in powers of z."""
+    from numpy.polynomial import polynomial as npoly
+
+    M = np.zeros((2 * n + 1, n + 1), complex)
+    s = np.array([-1.0, 0.0, 1.0]) / 2j  # (z² − 1)/(2i z): coefficients of z^0..z^2, / z
+    c = np.array([1.0, 0.0, 1.0]) / 2.0  # (z² + 1)/(2 z)
+    for k in range(n + 1):
+        p = np.array([1.0 + 0j])
+        for _ in range(k):
+            p = npoly.polymul(p, s)
+        for _ in range(n - k):
+            p = npoly.polymul(p, c)
+        M[:len(p), k] = p  # the coefficients of z^(m − n), m = 0 … 2n
+    return M
+
+
+class Trig:
+    """f and its u-derivatives from the coefficients a (constant first)."""
+
+    def __init__(self, n: int):
+        self.n = n
+        self.M = _laurent(n)
+        self.j = np.arange(-n, n + 1)
+
+    def derivs(self, a, u, orders=(0, 1, 2)):
+        b = self.M @ np.asarray(a)
+        e = np.exp(1j * np.outer(np.atleast_1d(u), self.j))
+        return [np.real(e @ (b * (1j * self.j) ** r)) for r in orders]
+
+    def critical(self, a) -> List[float]:
+        """Every critical point of f in [0, π) (bracketed on a grid, refined)."""
+        u = np.linspace(0.0, math.pi, GRID, endpoint=False)
+        d1 = self.derivs(a, u, (1,))[0]
+        out = []
+        for k in range(GRID):
+            k2 = (k + 1) % GRID
+            if d1[k] == 0 or d1[k] * d1[k2] < 0:
+                lo, hi = u[k], u[k] + math.pi / GRID
+                flo = d1[k]
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    fm = self.derivs(a, mid, (1,))[0][0]
+                    if (fm < 0) == (flo < 0):
+                        lo, flo = mid, fm
+                    else:
+                        hi = mid
+                out.append(0.5 * (lo + hi))
+        return out
+
+    def track(self, a, u0: float) -> float:
+        """The critical point of f reached by Newton's method from u0 (damped); u0 when
+        it does not settle."""
+        u = u0
+        for _ in range(50):
+            _, d1, d2 = (float(v[0]) for v in self.derivs(a, u, (0, 1, 2)))
+            if d2 == 0 or not math.isfinite(d2):
+                break
+            step = -d1 / d2
+            step = max(-0.2, min(0.2, step))
+            u += step
+            if abs(step) < 1e-15:
+                break
+        return u
+
+
+def _degree(kinds) -> int:
+    """n of f(u) = Σ a_k sin^k u cos^(n−k) u for the elimination below: 2K, K the power of
+    1 + t² its terms carry (by the structure: 1, 2, 4, 6 for 0 … 3 distance legs)."""
+    return 2 * {0: 1, 1: 2, 2: 4, 3: 6}[sum(k == "distance" for k in kinds)]
+
+
+@functools.lru_cache(maxsize=8)
+def _fit(n: int):
+    """(u samples, the least-squares map from f at them to the coefficients a_k)."""
+    m = 2 * n + 2
+    u = (np.arange(m) + 0.5) * math.pi / m
+    k = np.arange(n + 1)
+    basis = np.sin(u)[:, None] ** k * np.cos(u)[:, None] ** (n - k)
+    return u, np.linalg.pinv(basis)
+
+
+def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
+    """The platform's forward-kinematics equation as numbers (the elimination of
+    `singular.platforms.fk_equation`: X, Y by Cramer's rule) from the legs' geometry `geo`
+    (per leg: anchor x, y, point x, y, normal x, y; scalars or a batch) and `lengths`,
+    evaluated at sample angles and fitted: the coefficients a_k (constant first, along the
+    last axis) of f(u) = Σ a_k sin^k u cos^(n−k) u, u = φ/2 — cos^n(u) P(tan u) with P
+    times the powers of 1 + t² the symbolic P has removed: the same f. Linear in the
+    samples, so complex-step derivatives pass through exactly."""
+    n = _degree(kinds)
+    u, fit = _fit(n)
+    c, s = np.cos(2 * u), np.sin(2 * u)
+    ex = lambda v: np.asarray(v)[..., None]  # noqa: E731  (batch, samples)
+    lin, circles = [], []
+    for kind, (ax, ay, px, py, nx, ny), e in zip(kinds, geo, lengths):
+        ax, ay, px, py, nx, ny, e = (ex(v) for v in (ax, ay, px, py, nx, ny, e))
+        w = (c * px - s * py - ax, s * px + c * py - ay)
+        if kind == "line":
+            lin.append((nx, ny, w[0] * nx + w[1] * ny - e))
+        else:
+            circles.append((w, w[0] * w[0] + w[1] * w[1] - e * e))
+    for w, k in circles[1:]:
+        w0, k0 = circles[0]
+        lin.append((2.0 * (w[0] - w0[0]), 2.0 * (w[1] - w0[1]), k - k0))
+    if not circles:
+        (a1, b1, k1), (a2, b2, k2), (a3, b3, k3) = lin
+        eq = a1 * (b2 * k3 - b3 * k2) - b1 * (a2 * k3 - a3 * k2) + k1 * (a2 * b3 - a3 * b2)
+    else:
+        (a1, b1, k1), (a2, b2, k2) = lin[:2]
+        det = a1 * b2 - a2 * b1
+        xn = -(k1 * b2 - k2 * b1)
+        yn = -(a1 * k2 - a2 * k1)
+        w0, k0 = circles[0]
+        eq = xn * xn + yn * yn + 2.0 * det * (xn * w0[0] + yn * w0[1]) + det * det * k0
+    eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, u.shape))
+    return eq @ fit.T
+
+
+class LegGeometry:
+    """The legs' anchors, points and normals (`DoubleRoot.legs`) lambdified once, and the
+    forward-kinematics equation's coefficients from them at a design, for one sign choice of
+    the lengths (their values lambdified too); complex designs (complex-step gradients)
+    pass through."""
+
+    def __init__(self, part: DoubleRoot, params, lengths: Sequence[sympy.Expr]):
+        exprs = []
+        for leg in part.legs:
+            exprs += [*leg.anchor, *leg.point, *(leg.normal or (0, 0))]
+        self.kinds = [leg.kind for leg in part.legs]
+        self.params = tuple(params)
+        self._g = _lambdified(tuple(sympy.sympify(e) for e in exprs), self.params, ())
+        self._s = _lambdified(tuple(sympy.sympify(v) for v in lengths), self.params, ())
+
+    def coefficients(self, x) -> np.ndarray:
+        x = np.asarray(x)
+        with np.errstate(all="ignore"):
+            g = [np.asarray(v) for v in self._g(x)]
+            e = [np.asarray(v) for v in self._s(x)]
+        if not np.iscomplexobj(x):
+            g = [v.real if np.iscomplexobj(v) else v for v in g]
+            e = [v.real if np.iscomplexobj(v) else v for v in e]
+        shape = np.broadcast_shapes(*[v.shape for v in g + e])
+        g = [np.broadcast_to(v, shape) for v in g]
+        e = [np.broadcast_to(v, shape) for v in e]
+        geo = [g[6 * i:6 * i + 6] for i in range(len(self.kinds))]
+        return fk_coefficients(self.kinds, geo, e)
+
+
+class CriticalValue:
+    """g(δ) = f_δ(u_c(δ)) / N for one sign choice and one critical point u_c = φ_c / 2 of
+    f(u) = Σ a_k sin^k u cos^(n−k) u (module docstring), with the interface of
+    `distance.Fn`."""
+
+    def __init__(self, geo: LegGeometry, trig: Trig, u0: float, norm: float, label: str,
+                 choice: Tuple[sympy.Expr, ...]):
+        self.geo, self.trig, self.u0, self.norm = geo, trig, u0, norm
+        self.params = geo.params
+        self.label, self.choice = label, choice
+        # not a polynomial in the design (distance.is_linear reads it so: curved)
+        self.expr = sympy.Function("double_root")(*geo.params)
+
+    def _at(self, x):
+        """(coefficients, u_c) at x; the last one kept (value and gradient are asked for at
+        the same design in turn)."""
+        x = np.asarray(x, float)
+        key = x.tobytes()
+        if getattr(self, "_last", None) is not None and self._last[0] == key:
+            return self._last[1], self._last[2]
+        a = self.geo.coefficients(x)
+        u = self.trig.track(a, self.u0) if np.all(np.isfinite(a)) else math.nan
+        self._last = (key, a, u)
+        return a, u
+
+    def u(self, x) -> float:
+        return self._at(x)[1]
+
+    def phi(self, x) -> float:
+        return 2.0 * self.u(x)
+
+    def __call__(self, x) -> float:
+        a, u = self._at(x)
+        if not np.all(np.isfinite(a)) or not math.isfinite(u):
+            return math.nan
+        return float(self.trig.derivs(a, u, (0,))[0][0]) / self.norm
+
+    def grad(self, x) -> np.ndarray:
+        x = np.asarray(x, float)
+        u = self.u(x)  # f'(u_c) = 0: the gradient is ∂f/∂δ at u_c (envelope theorem)
+        n = len(x)
+        h = 1e-30 * np.maximum(1.0, np.abs(x))
+        X = x[:, None] + 1j * np.diag(h)
+        A = self.geo.coefficients(X)  # (n, deg + 1): one design per column of X
+        k = np.arange(self.trig.n + 1)
+        basis = np.sin(u) ** k * np.cos(u) ** (self.trig.n - k)
+        return (np.asarray(A).reshape(n, -1) @ basis).imag / h / self.norm
+
+
+def assemblies(coeffs: np.ndarray, tol: float = 1e-7) -> np.ndarray:
+    """The angles φ of P's real roots (numpy.roots; φ = π when P's degree drops: the
+    leading coefficient negligible against the others)."""
+    a = np.asarray(coeffs, float)
+    scale = float(np.max(np.abs(a))) if a.size else 0.0
+    if scale == 0:
+        return np.zeros(0)
+    n = len(a) - 1
+    while n > 0 and abs(a[n]) <= 1e-12 * scale:
+        n -= 1
+    r = np.roots(a[:n + 1][::-1]) if n > 0 else np.zeros(0)
+    real = r[np.abs(r.imag) <= tol * (1 + np.abs(r))].real
+    phis = list(2 * np.arctan(real))
+    if n < len(a) - 1:
+        phis.append(math.pi)
+    return np.sort(np.array(phis))
+
+
+def _choices(part: DoubleRoot, cond: Condition, by_name) -> List[Tuple[Dict, Tuple]]:
+    """Every sign choice of the lets: ({let symbol: value}, the values)."""
+    lets = cond.compact_form.let
+    fams = []
+    for x in lets:
+        fam = [canonical(v, by_name) for v in sign_family(list(x.value.terms))]
+        fams.append(fam + [sympy.expand(-v) for v in fam] if x.either_sign else fam)
+    out = []
+    for vals in product(*fams):
+        out.append(({x.symbol: v for x, v in zip(lets, vals)}, vals))
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def _lambdified(exprs: Tuple[sympy.Expr, ...], params: Tuple[sympy.Symbol, ...],
+                lets: Tuple[sympy.Symbol, ...], extra: Tuple[sympy.Symbol, ...] = ()):
+    """exprs as one numpy function of (design vector, *lets, *extra), made once per
+    condition (the coefficients of a sextic are long: cse keeps them fast)."""
+    by_name = {s.name: s for s in params + lets + extra}
+    named = [e.xreplace({s: by_name[s.name] for s in e.free_symbols if s.name in by_name})
+             for e in exprs]
+    return sympy.lambdify([list(params)] + list(lets) + list(extra), named, modules="numpy",
+                          cse=True)
+
+
+def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
+    """One `CriticalValue` per sign choice and critical point of f at δ0."""
+    part = double_root_of(cond)
+    lets = [x.symbol for x in cond.compact_form.let]
+    out = []
+    for sub, vals in _choices(part, cond, by_name):
+        by_let = dict(zip(lets, vals))
+        geo = LegGeometry(part, space.params, [by_let[leg.length] for leg in part.legs])
+        a0 = geo.coefficients(space.x0)
+        if not np.all(np.isfinite(a0)) or not np.any(a0):
+            continue
+        trig = Trig(len(a0) - 1)
+        norm = float(np.sum(np.abs(a0)))
+        label = ", ".join(f"{k} = {sympy.sstr(v)}" for k, v in zip(lets, vals))
+        for u0 in trig.critical(a0):
+            out.append(CriticalValue(geo, trig, u0, norm, label, vals))
+    return out
+
+
+def double_root_value(cond: Condition, mech, delta) -> Optional[float]:
+    """min |g| over the condition's critical values at the design `delta` (0 on it; None
+    when the condition is not a `DoubleRoot`)."""
+    if double_root_of(cond) is None:
+        return None
+    space = Space(mech, np.asarray(delta, float))
+    fns = critical_fns(cond, space, {p.name: p.symbol for p in mech.parameters})
+    return min((abs(f(space.x0)) for f in fns), default=math.inf)
+
+
+def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, float]:
+    """The platform's pose at the critical point of `fn` at design x (a hint for the
+    verification): its angle, and its position by Cramer's rule when known."""
+    from kcm_cli.io.model import pose_names
+
+    part = double_root_of(cond)
+    phi = float(np.angle(np.exp(1j * fn.phi(x))))
+    pose = {part.angle: phi}
+    if part.position is None:
+        return pose
+    link = next((l for l in mech.mobile_links if pose_names(l)[0] == part.angle), None)
+    if link is None:
+        return pose
+    th = sympy.Symbol(part.angle, real=True)
+    lets = tuple(l.symbol for l in cond.compact_form.let)
+    f = _lambdified(tuple(part.position), tuple(mech.design_symbols), lets, (th,))
+    s_vals = sympy.lambdify([list(mech.design_symbols)], list(fn.choice), modules="numpy")(
+        np.asarray(x, float))
+    xn, yn, den = (float(np.real(v)) for v in f(np.asarray(x, float), *s_vals, phi))
+    if den != 0:
+        _, xname, yname = pose_names(link)
+        pose[xname], pose[yname] = xn / den, yn / den
+    return pose
+
+
+EXACT = 2  # critical values whose exact distance is computed (nearest to first order) ...
+MORE = 4  # ... and up to this many when within 1.5 × the nearest exact distance
+
+
+def double_root_candidates(cond: Condition, space: Space, by_name, work, mech):
+    """The nearest design on each of the most promising critical values, nearest first,
+    each with the platform's pose there (`Nearest.pose`, a hint for the verification); and
+    whether every one was looked at."""
+    from kcm_cli.numeric.check_result import Nearest
+    from kcm_cli.numeric.distance import first_order, nearest_on
+
+    fns = critical_fns(cond, space, by_name)
+    fos = [first_order(f, space.x0, space) for f in fns]
+    order = sorted(range(len(fns)), key=lambda k: fos[k])
+    cands = []
+    done = True
+    for n, k in enumerate(order[:MORE]):
+        if n and work.stop():
+            done = False
+            break
+        if n >= EXACT and (not cands or fos[k] > 1.5 * min(c.distance for c in cands)):
+            break
+        f = fns[k]
+        val = f(space.x0)
+        x = space.x0.copy() if val == 0 else nearest_on([f], space, work)
+        if x is None:
+            continue
+        try:
+            pose = platform_pose(cond, f, x, mech)
+        except (TypeError, ValueError, ZeroDivisionError):
+            pose = {}
+        part = double_root_of(cond)
+        text = (f"discriminant_{part.variable} P ({f.label}; the double root at {part.angle} "
+                f"≈ {pose.get(part.angle, math.nan):.6g})")
+        cands.append(Nearest(cond.id, text, space.distance(x), space.as_dict(x), fos[k], val,
+                             pose=pose))
+    cands.sort(key=lambda c: c.distance)
+    return cands, done
