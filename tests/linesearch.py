@@ -26,6 +26,7 @@ from scipy.optimize import least_squares
 
 from kcm_cli.kinematics.kcm import KCM
 from kcm_cli.numeric.lambdified import NumericKCM
+from kcm_cli.numeric.platform_check import double_root_value
 
 
 @dataclass(frozen=True)
@@ -207,9 +208,29 @@ FACTOR_TOL = 1e-6
 SYSTEM_TOL = 1e-8
 
 
+def double_root_distance(cond, mech, design: Dict, rng, step: float = 1e-3):
+    """For a `DoubleRoot` condition (None otherwise): its value at `design` over the
+    median of its values at designs moved by `step` (relative, random directions), times
+    `step` — a relative distance to the condition (≈ 1e-14 on it; off it, the relative
+    distance up to about `step`), on the factors' scale: the critical values themselves are
+    normalised by P's coefficients, so they are small everywhere and cannot be compared
+    with a tolerance."""
+    x = np.array([design[p.name] for p in mech.parameters], float)
+    v = double_root_value(cond, mech, x)
+    if v is None:
+        return None
+    moved = [double_root_value(cond, mech, x * (1 + step * rng.standard_normal(len(x))))
+             for _ in range(5)]
+    ref = float(np.median(moved))
+    return step * v / ref if ref > 0 else (0.0 if v == 0 else np.inf)
+
+
 def on_condition(cond, kcm, mech, found, rng) -> float:
     """How far the found design is from `cond` (≤ tolerance: on it)."""
     values = {p.symbol: found.design[p.name] for p in mech.parameters}
+    double = double_root_distance(cond, mech, found.design, rng)
+    if double is not None:  # P(t) with a double real root: its nearest critical value
+        return double
     if cond.all_of:
         return max(relative_value(e, values) for e in cond.all_of)
     if cond.factors:

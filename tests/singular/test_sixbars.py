@@ -200,12 +200,10 @@ def test_watt1_oracle_construction_lies_on_a_factor(watt1):
 READS = {  # the facts' geometry (facts.COMPONENTS[...]["all"].reading), in kcm's joint names
     "stephenson1": ("J4–J5–J6 is straight or folded", "meet on the line J0 J3"),
     "stephenson2": ("the line of J6–J5 runs through J0", "three lines meet in one point"),
-    "stephenson3": ("J6–J5–J4 straight or folded", "meeting in one point"),
 }
 
 
-@pytest.mark.parametrize("name, unknowns", [("stephenson1", 2), ("stephenson2", 4),
-                                            ("stephenson3", 3)])
+@pytest.mark.parametrize("name, unknowns", [("stephenson1", 2), ("stephenson2", 4)])
 def test_stephenson_systems_in_the_poses_only(name, unknowns):
     """The implicit systems: poses only (no force unknowns), zero at the oracle's
     constructed design and configuration with a self-stress on every joint; the reading
@@ -228,7 +226,7 @@ def test_stephenson_systems_in_the_poses_only(name, unknowns):
         assert abs(float(sympy.sympify(e).subs(subs))) < 1e-9 * scale
 
 
-@pytest.mark.parametrize("name", ["stephenson1", "stephenson2", "stephenson3"])
+@pytest.mark.parametrize("name", ["stephenson1", "stephenson2"])
 def test_stephenson_systems_unsolvable_at_the_file_design(name):
     """At the file's regular design (tests/oracle), no pose solves the system."""
     import cases
@@ -239,6 +237,26 @@ def test_stephenson_systems_unsolvable_at_the_file_design(name):
     r = linesearch.system_residual(c.system.equations, c.system.unknowns, _subs(mech, d0),
                                    {}, np.random.default_rng(3), tries=8)
     assert r > 1e-4
+
+
+def test_stephenson3_all_joints_is_a_double_assembly():
+    """Stephenson III's coupler is a platform on three legs (two cranks, one dyad): its
+    all-joints component is P(t) with a double real root (singular/platforms.py). It
+    vanishes at the oracle's constructed singular design, not at the file's design; the
+    reading says the facts' geometry."""
+    import cases
+    import linesearch
+    from kcm_cli.numeric.platform_check import double_root_of
+
+    mech, c = _all("stephenson3")
+    assert double_root_of(c) is not None and c.system is None
+    for phrase in ("J6–J5–J4 straight or folded", "meet in one point"):
+        assert phrase in c.reading, (phrase, c.reading)
+    k = cases.construction("stephenson3.yaml", "all")
+    rng = np.random.default_rng(5)
+    on = linesearch.double_root_distance(c, mech, k.design, rng)
+    off = linesearch.double_root_distance(c, mech, cases.file_design("stephenson3.yaml"), rng)
+    assert on < 1e-9 and off > 1e-4, (on, off)
 
 
 def _relative(f, subs):
@@ -291,7 +309,8 @@ def test_pair_trig_is_exact_and_reads_the_offset():
         r = pair_trig(e)
         assert r.has(shape) and r != e
         for _ in range(3):
-            at = {x: rng.uniform(-3, 3) for x in (k, w)} | {x: rng.uniform(0.5, 3) for x in (a, b, c)}
+            at = ({x: rng.uniform(-3, 3) for x in (k, w)}
+                  | {x: rng.uniform(0.5, 3) for x in (a, b, c)})
             assert abs(float((r - e).subs(at))) < 1e-12
     lone = a * cos(k) * cos(w) + b * sin(k) * sin(w)
     assert pair_trig(lone) == lone
