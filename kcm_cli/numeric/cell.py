@@ -29,6 +29,10 @@ from kcm_cli.io.model import JointType, Mechanism
 from kcm_cli.numeric.lambdified import NumericKCM
 from kcm_cli.numeric.poses import TWO_PI
 
+# The highest C-space dimension that is sampled (`sampled_cell`); above it a cell says only
+# whether the design assembles.
+MAX_SAMPLED_MU = 2
+
 # Bins of the circle when the arcs swept between consecutive points are united: an
 # uncovered bin is a gap in the motion.
 _BINS = 7200
@@ -42,6 +46,9 @@ class Motion:
     type: str  # "R" or "P"
     turns: bool  # R: the relative angle covers the full circle (always False for P)
     range: Optional[Tuple[float, float]] = None  # None when it turns
+    # P, sampled C-spaces (μ ≥ 2): the slide reaches the sampling box (kcm's slides are
+    # unbounded), so `range` is the box's cut, not a limit of the mechanism.
+    clipped: bool = False
 
     def contains_angle(self, a: float) -> bool:
         """Whether some a + 2πk lies in the range (always, when the joint turns)."""
@@ -77,6 +84,7 @@ class Cell:
     complete: bool = True
     notes: Tuple[str, ...] = field(default=())
     label: Optional[str] = None  # Barker's name, for a four-bar
+    sampling: Optional[object] = None  # μ ≥ 2: `numeric.sampling.Sampling` (method, counts)
 
     @property
     def n_components(self) -> int:
@@ -232,10 +240,16 @@ def cell_of(num: NumericKCM, design: Optional[Dict] = None, n_values: int = 8,
     delta = num.design_vector(design)
     design_out = {p.name: float(v) for p, v in zip(mech.parameters, delta)}
     why = one_dof_problem(num.p, num.c)
+    if why and 2 <= num.p - num.c <= MAX_SAMPLED_MU:
+        return sampled_cell(num, delta, deadline=deadline, reader=reader)
     if why:
         from kcm_cli.numeric.assembly import solve_all
 
         sols = solve_all(num, delta, {}, starts=24, seed=0) if num.p else []
+        if num.p - num.c > MAX_SAMPLED_MU:
+            why += (f"; C-spaces of dimension ≤ {MAX_SAMPLED_MU} are sampled, higher ones "
+                    "are not (the sampler does not settle on them: the 3-RPR at 600 starts "
+                    "gives 67 pieces of its at least 8 components)")
         return Cell(mech.name, design_out, bool(sols), (), traced=False,
                     notes=(f"the motion is not traced: {why}",))
     cs = trace_cspace(num, design, n_values=n_values, deadline=deadline)
@@ -252,6 +266,139 @@ def cell_of(num: NumericKCM, design: Optional[Dict] = None, n_values: int = 8,
         if label:
             cell = dataclasses.replace(cell, label=label)
     return cell
+
+
+# ---------------------------------------------------------------------------------------
+# C-spaces of dimension μ ≥ 2: sampled (`numeric.sampling`)
+
+
+def _gaps(covered: np.ndarray, wider: float) -> List[Tuple[float, float]]:
+    """The uncovered arcs (lo, hi) (counter-clockwise from lo to hi) wider than `wider`."""
+    if covered.all() or not covered.any():
+        return []
+    k0 = int(np.argmax(covered))
+    f = np.roll(~covered, -k0)
+    out, run, at = [], 0, 0
+    for i, v in enumerate(np.append(f, False)):
+        if v:
+            if run == 0:
+                at = i
+            run += 1
+        else:
+            if run and run / _BINS * TWO_PI > wider:
+                lo = ((at + k0) % _BINS) / _BINS * TWO_PI
+                out.append((lo, lo + run / _BINS * TWO_PI))
+            run = 0
+    return out
+
+
+def _coverage(values: Sequence[np.ndarray], closed: Sequence[bool]) -> np.ndarray:
+    covered = np.zeros(_BINS, dtype=bool)
+    for a, c in zip(values, closed):
+        if len(a) == 0:
+            continue
+        nxt = np.roll(a, -1) if c else a[1:]
+        cur = a if c else a[:-1]
+        d = np.mod(nxt - cur + math.pi, TWO_PI) - math.pi
+        start = np.where(d >= 0, cur, cur + d)
+        i0 = np.floor(np.mod(start, TWO_PI) / TWO_PI * _BINS).astype(int)
+        n = np.ceil(np.abs(d) / TWO_PI * _BINS).astype(int) + 1
+        for s, k in zip(i0, n):
+            covered[(s + np.arange(k)) % _BINS] = True
+        covered[np.floor(np.mod(a, TWO_PI) / TWO_PI * _BINS).astype(int) % _BINS] = True
+    return covered
+
+
+def _sampled_angle(num, sp, comp, columns, gap: float, rounds: int = 4):
+    """(turns, range, probes) of one R joint on one sampled component: coverage of the
+    samples and chains; every gap wider than `gap` probed by continuation."""
+    from kcm_cli.numeric.sampling import probe_angle
+
+    ip, im = columns
+
+    def angle(P):
+        P = np.atleast_2d(P)
+        return ((P[:, ip] if ip is not None else 0.0)
+                - (P[:, im] if im is not None else 0.0)) * np.ones(len(P))
+
+    curves = [comp.points[i:i + 1] for i in range(len(comp.points))] + list(comp.chains)
+    probes = 0
+    for _ in range(rounds):
+        values = [angle(c) for c in curves]
+        gaps = _gaps(_coverage(values, [False] * len(values)), gap)
+        if not gaps:
+            return True, None, probes
+        if len(gaps) == 1 and _ == rounds - 1:
+            break
+        grown = False
+        pts = np.concatenate([c for c in curves])
+        vals = angle(pts)
+        for lo, hi in gaps:
+            probes += 1
+            for ch in probe_angle(num, sp, _Pts(pts), columns, vals, lo, hi, gap):
+                curves.append(ch)
+                grown = True
+        if not grown:
+            break
+    values = [angle(c) for c in curves]
+    turns, rng = angle_motion(values, [False] * len(values))
+    return turns, rng, probes
+
+
+@dataclass
+class _Pts:
+    points: np.ndarray
+
+
+def sampled_cell(num: NumericKCM, delta: np.ndarray, deadline: Optional[Deadline] = None,
+                 reader: Optional["JointReader"] = None, starts: Optional[int] = None,
+                 seed: int = 0,
+                 gap: float = 0.1) -> Cell:
+    """The cell of a design whose C-space has dimension μ ≥ 2, by seeded sampling
+    (`numeric.sampling.sample_cspace`): components, every R joint's turns / range (gaps
+    wider than `gap` rad probed by continuation), every P joint's sampled slide range
+    (`clipped` when it reaches the sampling box)."""
+    from kcm_cli.numeric.sampling import _Space, sample_cspace
+
+    mech = num.kcm.mechanism
+    design_out = {p.name: float(v) for p, v in zip(mech.parameters, delta)}
+    mu = num.p - num.c
+    starts = starts or 300 * (mu - 1)
+    cs = sample_cspace(num, delta, starts=starts, seed=seed, deadline=deadline)
+    reader = reader or JointReader(num)
+    sp = _Space(num, delta, 0.25)
+    comps, probes = [], 0
+    for comp in cs.components:
+        out = []
+        pts = np.concatenate([comp.points] + comp.chains) if comp.chains else comp.points
+        slides = reader.slides(pts, delta)
+        for j in reader.joints:
+            if j.type == JointType.R:
+                t, rng, k = _sampled_angle(num, sp, comp, reader._theta[j.name], gap)
+                probes += k
+                out.append(Motion(j.name, "R", t, rng))
+            else:
+                v = slides.get(j.name, np.zeros(0))
+                rng = (float(v.min()), float(v.max())) if len(v) else None
+                clipped = bool(len(v)) and bool(
+                    (np.abs(pts[:, ~sp.mask]) >= 0.5 * cs.sampling.box).any())
+                out.append(Motion(j.name, "P", False, rng, clipped=clipped))
+        comps.append(CellComponent(tuple(out), len(comp.points)))
+    order = sorted(range(len(comps)), key=lambda i: _component_key(comps[i]))
+    comps = [comps[i] for i in order]
+    sampling = dataclasses.replace(cs.sampling, probes=probes)
+    notes = (f"μ = {mu}: the C-space is sampled, not traced ({sampling.samples} points on it "
+             f"from {sampling.starts} seeded starts, seed {sampling.seed}, translations "
+             f"within ±{sampling.box:.4g}); a component count from sampling is an upper "
+             "bound (sparse samples may split a component)",) + cs.notes
+    return Cell(mech.name, design_out, bool(cs.components), tuple(comps),
+                singular=cs.singular, traced=True, complete=cs.complete, notes=notes,
+                sampling=sampling)
+
+
+def _component_key(c: CellComponent):
+    """Components in a deterministic order: by their joints' motions."""
+    return tuple((m.joint, not m.turns, m.range or (0.0, 0.0)) for m in c.motions)
 
 
 # ---------------------------------------------------------------------------------------

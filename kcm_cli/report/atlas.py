@@ -19,7 +19,8 @@ def motion_words(m) -> str:
     if m.type == "P":
         if m.range is None:
             return f"{m.joint} does not move"
-        return f"{m.joint} slides in [{_num(m.range[0])}, {_num(m.range[1])}]"
+        cut = " (cut by the sampling box)" if getattr(m, "clipped", False) else ""
+        return f"{m.joint} slides in [{_num(m.range[0])}, {_num(m.range[1])}]{cut}"
     if m.turns:
         return f"{m.joint} turns fully"
     return f"{m.joint} rocks in [{_num(m.range[0])}, {_num(m.range[1])}]"
@@ -38,6 +39,8 @@ def cell_summary(cell) -> str:
     turning = sorted({m.joint for c in cell.components for m in c.motions if m.turns})
     head = cell.label or (("turns: " + ", ".join(turning)) if turning else "no joint turns")
     extra = ", singular point" if cell.singular else ""
+    if getattr(cell, "sampling", None) is not None:
+        extra += f", sampled: {cell.sampling.samples} points"
     return f"{head} ({n} component{'s' if n != 1 else ''}{extra})"
 
 
@@ -74,7 +77,7 @@ def cell_json(cell) -> Optional[Dict]:
         return None
     comps = []
     for c in cell.components:
-        joints, slides = {}, {}
+        joints, slides, clipped = {}, {}, []
         for m in c.motions:
             if m.type == "R":
                 joints[m.joint] = ({"turns": True} if m.turns else
@@ -83,9 +86,13 @@ def cell_json(cell) -> Optional[Dict]:
             else:
                 slides[m.joint] = (None if m.range is None else
                                    [number(m.range[0]), number(m.range[1])])
+                if getattr(m, "clipped", False):
+                    clipped.append(m.joint)
         entry = {"joints": joints}
         if slides:
             entry["slides"] = slides
+        if clipped:
+            entry["clipped"] = clipped
         comps.append(entry)
     out = {"assembles": cell.assembles, "components": comps}
     if cell.label:
@@ -93,6 +100,11 @@ def cell_json(cell) -> Optional[Dict]:
     out["singular"] = cell.singular
     out["traced"] = cell.traced
     out["complete"] = cell.complete
+    sampling = getattr(cell, "sampling", None)
+    if sampling is not None:
+        out["sampling"] = {"method": sampling.method, "starts": sampling.starts,
+                           "samples": sampling.samples, "seed": sampling.seed,
+                           "box": number(sampling.box), "probes": sampling.probes}
     if cell.notes:
         out["notes"] = list(cell.notes)
     return out
