@@ -4,9 +4,10 @@ The factors of the conditions are compiled once (`numeric.walls`) and evaluated 
 numpy on blocks of designs, so a four-bar batch runs at hundreds of thousands of designs
 per second on one core (bench/). Per design: the verdict (``regular``, ``singular`` when
 it lies on a wall, ``refused`` when it breaks a declared assumption), the margin — the
-first-order distance |g| / |∇g| to the nearest wall, exact for factors linear in the
-parameters (the four-bar's, the slider-crank's, the RRRP's) and a first-order estimate
-otherwise — and the nearest condition with its factor. With ``cell``, every row also gets
+distance to the nearest wall in the unit-free metric of `numeric.distance` (angles
+weighted by the RMS of the design's lengths), found by a few projected Newton steps onto
+g = 0 from the walls nearest to first order, positive parameters kept ≥ 0
+(`Walls.nearest`) — and the nearest condition with its factor. With ``cell``, every row also gets
 its cell (`numeric.cell`): designs with the same sign vector of the factors are in one
 cell, traced once at the first of its rows. Blocks and cells are independent work
 (`numeric.parallel.run_tasks`): results are the same for any number of workers.
@@ -152,19 +153,21 @@ def block_task(task):
             refused |= X[:, i] == 0
     if len(walls) == 0:
         return (np.where(refused, 2, 0).astype(np.int8), np.full(n, np.nan),
-                np.full(n, -1), np.zeros((n, 0), dtype=np.int8))
-    D = walls.distances(X)
+                np.full(n, -1), np.zeros((n, 0), dtype=np.int8), np.zeros(n, dtype=bool))
     S = walls.signs(X)
-    nearest = np.argmin(D, axis=1)
-    margin = D[np.arange(n), nearest]
-    # The tolerance of `kcm check`: 1e-9 of the design's size.
+    angle = np.array([p.angle for p in mech.parameters], bool)
+    positive = np.array([p.positive for p in mech.parameters], bool)
+    Xs = np.where(refused[:, None], 1.0, X)  # refused rows: no distance (set below)
+    margin, nearest, converged = walls.nearest(Xs, angle, positive)
+    # On a wall: a factor vanishes exactly, or the distance is below `kcm check`'s
+    # tolerance (1e-9 of the design's size).
     tol = 1e-9 * np.maximum(1.0, np.linalg.norm(X, axis=1))
-    on = margin <= tol
+    on = (S == 0).any(axis=1) | (margin <= tol)
     margin = np.where(on, 0.0, margin)
     code = np.where(refused, 2, np.where(on, 1, 0)).astype(np.int8)
     margin = np.where(refused, np.nan, margin)
     nearest = np.where(refused, -1, nearest)
-    return code, margin, nearest, S
+    return code, margin, nearest, S, ~converged & ~refused
 
 
 VERDICTS = ("regular", "singular", "refused")
@@ -196,7 +199,9 @@ def check_designs(mech: Mechanism, analysis: Analysis, X: np.ndarray, cells: boo
         margin = np.concatenate([p[1] for p in parts])
         nearest = np.concatenate([p[2] for p in parts])
         S = np.concatenate([p[3] for p in parts])
+        unsettled = int(sum(int(p[4].sum()) for p in parts))
     else:
+        unsettled = 0
         code, margin = np.zeros(0, np.int8), np.zeros(0)
         nearest, S = np.zeros(0, int), np.zeros((0, m), np.int8)
     notes = [f"{cid}: not evaluated per design ({why}); check such a design alone with "
@@ -209,9 +214,9 @@ def check_designs(mech: Mechanism, analysis: Analysis, X: np.ndarray, cells: boo
         notes.append("every design is singular: " + ", ".join(walls.always)
                      + " has a factor identically 0 (the columns nearest/factor name the "
                        "nearest other wall)")
-    if any(not _linear(w) for w in walls.walls):
-        notes.append("the margin is the first-order distance |g|/|∇g|: exact for factors "
-                     "linear in the parameters, an estimate for the others")
+    if unsettled:
+        notes.append(f"{unsettled} design(s): the Newton steps onto the nearest wall did not "
+                     "settle; their margin is the first-order distance |g|/|∇g|")
     if not complete:
         notes.append(f"the time budget ran out: {rows} of {len(X)} designs checked")
     row_cells = cell_index = None
@@ -225,13 +230,6 @@ def check_designs(mech: Mechanism, analysis: Analysis, X: np.ndarray, cells: boo
                  tuple(VERDICTS[c] for c in code), margin, nearest,
                  S if cells else None, row_cells, cell_index, walls.skipped, min_margin, complete,
                  tuple(notes))
-
-
-def _linear(w: Wall) -> bool:
-    import sympy
-
-    return sympy.Poly(w.expr, *sorted(w.expr.free_symbols, key=str)).total_degree() <= 1 \
-        if w.expr.free_symbols and w.expr.is_polynomial() else not w.expr.free_symbols
 
 
 def _row_cells(mech, X, S, code, workers, scheduler, deadline):

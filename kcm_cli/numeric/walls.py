@@ -4,8 +4,10 @@ into numpy functions of many designs at a time.
 A design is on a Grashof-type condition of kind ``factors`` when one of its factors g
 vanishes (`singular.conditions.Condition`); the zero sets g = 0 are the walls that cut the
 design space into cells (`numeric.atlas`), and |g| / |∇g| is the first-order distance to
-each wall (exact for a factor linear in the parameters, as the four-bar's are), which
-`kcm check --designs` reports as the margin (`numeric.batch`). Conditions of codimension
+each wall to first order (exact for a factor linear in the parameters, as the
+four-bar's are); `Walls.nearest` refines it by projected Newton steps onto g = 0 in the
+unit-free metric of `numeric.distance`, positive parameters kept ≥ 0: the margin of
+`kcm check --designs` (`numeric.batch`). Conditions of codimension
 ≥ 2 (``all_of``) do not separate the design space; implicit ones (``system``) have no
 factor to evaluate: both are listed in `Walls.skipped`.
 """
@@ -120,6 +122,106 @@ class Walls:
         with np.errstate(divide="ignore", invalid="ignore"):
             d = np.where(n > 0, v / np.where(n > 0, n, 1.0), np.where(v == 0, 0.0, np.inf))
         return d
+
+    def _grads(self, k: int, X: np.ndarray) -> np.ndarray:
+        """∇g_k(δ_i): shape (n, d)."""
+        out = np.empty(X.shape)
+        for i, g in enumerate(self._g[k]):
+            out[:, i] = g(X)
+        return out
+
+    def nearest(self, X: np.ndarray, angle: np.ndarray, positive: np.ndarray,
+                candidates: int = 3, iters: int = 4) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The distance of every design to its nearest wall, by projected Newton steps onto
+        g = 0 (not to first order), in the unit-free metric of `numeric.distance` (angles
+        weighted by L, the RMS of the design's lengths) with the `positive` parameters kept
+        ≥ 0: (distances (n,), wall index (n,), converged (n,)).
+
+        Per design, the `candidates` walls nearest to first order are refined, each by
+        `iters` closest-point Newton steps m ← m0 − G (g + G·(m0 − m)) / |G|² in the
+        metric coordinates m (lengths as they are, angles × L); a positive parameter that
+        goes below 0 is set to 0 and held, and the steps are repeated on that face. The
+        nearest of the projections that reach g = 0 (|g| / |G| within 1e-9 of the design's
+        size) is the distance; a design none of whose candidates settles keeps the
+        first-order distance of its first candidate and is reported not converged."""
+        X = np.atleast_2d(np.asarray(X, float))
+        n, d = X.shape
+        m_walls = len(self.walls)
+        if m_walls == 0 or n == 0:
+            return np.full(n, np.nan), np.full(n, -1), np.ones(n, dtype=bool)
+        lengths = X[:, ~angle]
+        L = np.sqrt(np.mean(lengths ** 2, axis=1)) if lengths.shape[1] else np.ones(n)
+        L = np.where((L > 0) & np.isfinite(L), L, 1.0)
+        w = np.where(angle[None, :], L[:, None], 1.0)  # m = w · δ
+        # First order in the metric: |g| / |∇g / w|.
+        V = self.values(X)
+        first = np.empty((n, m_walls))
+        for k in range(m_walls):
+            G = self._grads(k, X) / w
+            gn = np.linalg.norm(G, axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                first[:, k] = np.where(gn > 0, np.abs(V[:, k]) / np.where(gn > 0, gn, 1.0),
+                                       np.where(V[:, k] == 0, 0.0, np.inf))
+        c = min(candidates, m_walls)
+        cand = np.argsort(first, axis=1, kind="stable")[:, :c]
+        best = np.full(n, np.inf)
+        best_k = cand[:, 0].copy()
+        conv_best = np.zeros(n, dtype=bool)
+        size = L * np.maximum(1.0, np.linalg.norm(X / np.where(angle[None, :], 1.0, L[:, None]),
+                                                  axis=1))
+        for k in range(m_walls):
+            rows = np.flatnonzero((cand == k).any(axis=1))
+            if len(rows) == 0:
+                continue
+            dist, ok = self._project(k, X[rows], w[rows], angle, positive, iters,
+                                     1e-9 * size[rows])
+            dist = np.where(ok, dist, np.inf)  # only settled projections compete
+            better = dist < best[rows]
+            tie = (dist == best[rows]) & (k < best_k[rows])
+            take = better | tie
+            best[rows[take]] = dist[take]
+            best_k[rows[take]] = k
+            conv_best[rows[take]] = ok[take]
+        # No candidate settled: the first-order distance, reported not converged.
+        none = ~np.isfinite(best)
+        best[none] = first[none, cand[none, 0]]
+        best_k[none] = cand[none, 0]
+        return best, best_k, conv_best
+
+    def _project(self, k, X, w, angle, positive, iters, tol):
+        """Closest-point Newton onto g_k = 0 from every row of X, positive coordinates kept
+        ≥ 0 (held at 0 once they hit it): (distance, converged)."""
+        m0 = X * w
+        m = m0.copy()
+        held = np.zeros(X.shape, dtype=bool)
+        f = self._f[k]
+        for _ in range(3):  # passes: a bound hit is held and the steps repeated
+            for _ in range(iters):
+                D = m / w
+                g = f(D)
+                G = np.where(held, 0.0, self._grads(k, D) / w)
+                gg = (G * G).sum(axis=1)
+                safe = gg > 0
+                lam = np.where(safe, (g + (G * (m0 - m)).sum(axis=1)) / np.where(safe, gg, 1.0),
+                               0.0)
+                m = np.where(held, m, m0 - lam[:, None] * G)
+            low = positive[None, :] & (m < 0)
+            if not low.any():
+                break
+            m = np.where(low, 0.0, m)
+            held |= low
+        D = m / w
+        g = f(D)
+        G = self._grads(k, D) / w
+        gn = np.linalg.norm(np.where(held, 0.0, G), axis=1)
+        resid = np.where(gn > 0, np.abs(g) / np.where(gn > 0, gn, 1.0), np.abs(g))
+        diff = m - m0
+        # Angles compared modulo 2π (in metric units: L · wrap(Δδ)).
+        wa = w[:, angle]
+        diff[:, angle] = wa * (np.mod(diff[:, angle] / wa + np.pi, 2 * np.pi) - np.pi)
+        dist = np.linalg.norm(diff, axis=1)
+        ok = np.isfinite(dist) & (resid <= tol) & ~(positive[None, :] & (m < 0)).any(axis=1)
+        return dist, ok
 
     def signs(self, X: np.ndarray, tol: float = 0.0) -> np.ndarray:
         """sign(g_k(δ_i)) as int8 (n, m); 0 within `tol` of the wall (first order)."""
