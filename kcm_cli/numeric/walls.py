@@ -131,14 +131,17 @@ class Walls:
         return out
 
     def nearest(self, X: np.ndarray, angle: np.ndarray, positive: np.ndarray,
-                candidates: int = 3, iters: int = 4) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+                candidates: int = 3, iters: int = 40) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The distance of every design to its nearest wall, by projected Newton steps onto
         g = 0 (not to first order), in the unit-free metric of `numeric.distance` (angles
         weighted by L, the RMS of the design's lengths) with the `positive` parameters kept
         ≥ 0: (distances (n,), wall index (n,), converged (n,)).
 
-        Per design, the `candidates` walls nearest to first order are refined, each by
-        `iters` closest-point Newton steps m ← m0 − G (g + G·(m0 − m)) / |G|² in the
+        Per design, the walls are refined in first-order order, `candidates` at a time,
+        while one not yet refined is nearer to first order than the best settled distance
+        (exact for linear factors; a heuristic for curved ones), each by
+        at most `iters` closest-point Newton steps (a row stops once it is on g = 0 and no
+        longer moves: one or two steps for a linear factor) m ← m0 − G (g + G·(m0 − m)) / |G|² in the
         metric coordinates m (lengths as they are, angles × L); a positive parameter that
         goes below 0 is set to 0 and held, and the steps are repeated on that face. The
         nearest of the projections that reach g = 0 (|g| / |G| within 1e-9 of the design's
@@ -162,30 +165,35 @@ class Walls:
             with np.errstate(divide="ignore", invalid="ignore"):
                 first[:, k] = np.where(gn > 0, np.abs(V[:, k]) / np.where(gn > 0, gn, 1.0),
                                        np.where(V[:, k] == 0, 0.0, np.inf))
-        c = min(candidates, m_walls)
-        cand = np.argsort(first, axis=1, kind="stable")[:, :c]
+        order = np.argsort(first, axis=1, kind="stable")
         best = np.full(n, np.inf)
-        best_k = cand[:, 0].copy()
+        best_k = order[:, 0].copy()
         conv_best = np.zeros(n, dtype=bool)
         size = L * np.maximum(1.0, np.linalg.norm(X / np.where(angle[None, :], 1.0, L[:, None]),
                                                   axis=1))
-        for k in range(m_walls):
-            rows = np.flatnonzero((cand == k).any(axis=1))
-            if len(rows) == 0:
-                continue
-            dist, ok = self._project(k, X[rows], w[rows], angle, positive, iters,
-                                     1e-9 * size[rows])
-            dist = np.where(ok, dist, np.inf)  # only settled projections compete
-            better = dist < best[rows]
-            tie = (dist == best[rows]) & (k < best_k[rows])
-            take = better | tie
-            best[rows[take]] = dist[take]
-            best_k[rows[take]] = k
-            conv_best[rows[take]] = ok[take]
+        # Rounds of `candidates` walls in first-order order, while a wall not yet refined
+        # is nearer to first order than the best settled distance.
+        rows_all = np.arange(n)
+        for start in range(0, m_walls, candidates):
+            cand = order[:, start:start + candidates]
+            want = rows_all if start == 0 else rows_all[first[rows_all, order[:, start]] < best]
+            if len(want) == 0:
+                break
+            for k in range(m_walls):
+                rows = want[(cand[want] == k).any(axis=1)]
+                if len(rows) == 0:
+                    continue
+                dist, ok = self._project(k, X[rows], w[rows], angle, positive, iters,
+                                         1e-9 * size[rows])
+                dist = np.where(ok, dist, np.inf)  # only settled projections compete
+                take = (dist < best[rows]) | ((dist == best[rows]) & (k < best_k[rows]))
+                best[rows[take]] = dist[take]
+                best_k[rows[take]] = k
+                conv_best[rows[take]] = ok[take]
         # No candidate settled: the first-order distance, reported not converged.
         none = ~np.isfinite(best)
-        best[none] = first[none, cand[none, 0]]
-        best_k[none] = cand[none, 0]
+        best[none] = first[none, order[none, 0]]
+        best_k[none] = order[none, 0]
         return best, best_k, conv_best
 
     def _project(self, k, X, w, angle, positive, iters, tol):
@@ -196,15 +204,25 @@ class Walls:
         held = np.zeros(X.shape, dtype=bool)
         f = self._f[k]
         for _ in range(3):  # passes: a bound hit is held and the steps repeated
+            live = np.arange(len(X))
             for _ in range(iters):
-                D = m / w
+                if len(live) == 0:
+                    break
+                ml, wl, hl = m[live], w[live], held[live]
+                D = ml / wl
                 g = f(D)
-                G = np.where(held, 0.0, self._grads(k, D) / w)
+                G = np.where(hl, 0.0, self._grads(k, D) / wl)
                 gg = (G * G).sum(axis=1)
                 safe = gg > 0
-                lam = np.where(safe, (g + (G * (m0 - m)).sum(axis=1)) / np.where(safe, gg, 1.0),
-                               0.0)
-                m = np.where(held, m, m0 - lam[:, None] * G)
+                lam = np.where(safe, (g + (G * (m0[live] - ml)).sum(axis=1))
+                               / np.where(safe, gg, 1.0), 0.0)
+                new = np.where(hl, ml, m0[live] - lam[:, None] * G)
+                m[live] = new
+                # Settled: on g = 0 (first order) and no longer moving.
+                move = np.linalg.norm(new - ml, axis=1)
+                gn = np.sqrt(gg)
+                on = np.abs(g) <= tol[live] * np.where(gn > 0, gn, 1.0)
+                live = live[~(on & (move <= tol[live]))]
             low = positive[None, :] & (m < 0)
             if not low.any():
                 break

@@ -3,10 +3,12 @@ one-design check, reads its CSV strictly, and gives the same output for 1 and 2 
 and on a Dask cluster (a `distributed.LocalCluster`)."""
 from __future__ import annotations
 
+import math
 import re
 
 import numpy as np
 import pytest
+import sympy
 
 from kcm_cli.numeric.batch import DesignsError, check_designs, read_designs
 from kcm_cli.numeric.check import check_design
@@ -129,3 +131,76 @@ def test_identically_zero_factor_makes_every_design_singular():
     b = check_designs(mech, an, np.array([[1.0, 2.0], [2.0, 2.0]]))
     assert b.verdicts == ("singular", "singular") and b.margins.tolist() == [0.0, 0.0]
     assert not check_design(mech, an, {"a": 1.0, "b": 2.0}).regular
+
+
+def test_projection_keeps_positive_parameters(fourbar, fourbar_analysis):
+    """Onto l1 + l2 − l3 − l4 = 0 from (0.1, 0.1, 3, 0.2): the unbounded closest point has
+    l4 = 0.2 − 0.75 < 0; with l4 ≥ 0 the nearest point holds l4 = 0 and moves l1, l2, l3
+    by 2.8/3 each (by hand): distance √(3·(2.8/3)² + 0.2²)."""
+    from kcm_cli.numeric.walls import Walls
+
+    w = Walls(fourbar, fourbar_analysis)
+    l1, l2, l3, l4 = fourbar.design_symbols
+    k = next(i for i, wall in enumerate(w.walls)
+             if sympy.expand(wall.expr - (l1 + l2 - l3 - l4)) == 0
+             or sympy.expand(wall.expr + (l1 + l2 - l3 - l4)) == 0)
+    x = np.array([[0.1, 0.1, 3.0, 0.2]])
+    dist, ok = w._project(k, x, np.ones((1, 4)), np.zeros(4, bool), np.ones(4, bool), 40,
+                          np.array([1e-12]))
+    assert ok[0]
+    assert dist[0] == pytest.approx(math.sqrt(3 * (2.8 / 3) ** 2 + 0.2 ** 2), rel=1e-9)
+    # Without the bound it would be the plain first-order distance 3/2.
+    dist, ok = w._project(k, x, np.ones((1, 4)), np.zeros(4, bool), np.zeros(4, bool), 40,
+                          np.array([1e-12]))
+    assert dist[0] == pytest.approx(1.5, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_batch_margin_is_the_projected_distance_with_angles(load_catalogue):
+    """The 3-RPR's factors are quartic in lengths and trigonometric in its two angle
+    parameters: the batch's margin (projected Newton, angles weighted by L) equals the
+    one-design check's exact distance on every row whose projection settled, and a row
+    that did not settle is counted in a note."""
+    from kcm_cli.io.design import resolve_design
+
+    mech = load_catalogue("3rpr")
+    an = analyse(mech)
+    names = [p.name for p in mech.parameters]
+    x0 = resolve_design(mech, None).vector
+    rng = np.random.default_rng(3)
+    X = np.array([x0 * rng.uniform(0.3, 1.7, len(x0)) for _ in range(8)])
+    b = check_designs(mech, an, X)
+    from kcm_cli.numeric.walls import Walls
+
+    angle = np.array([p.angle for p in mech.parameters])
+    positive = np.array([p.positive for p in mech.parameters])
+    _, _, settled = Walls(mech, an).nearest(X, angle, positive)
+    assert settled.sum() >= 6
+    for i, x in enumerate(X):
+        if not settled[i]:
+            continue
+        r = check_design(mech, an, dict(zip(names, x)))
+        assert b.margins[i] == pytest.approx(r.margin, rel=1e-6)
+
+    # A curved wall (quartic in the lengths, trigonometric in the angles): the projection's
+    # distance is the constrained minimum found independently by SLSQP (scipy).
+    from scipy.optimize import minimize
+
+    w = Walls(mech, an)
+    k = next(i for i, wall in enumerate(w.walls)
+             if any(sympy.degree(wall.expr, s) > 1 for s in wall.expr.free_symbols))
+    f = sympy.lambdify([list(mech.design_symbols)], w.walls[k].expr, "numpy")
+    x = X[3]
+    L = float(np.sqrt(np.mean(x[~angle] ** 2)))
+    scale = np.where(angle, L, 1.0)
+    dist, ok = w._project(k, x[None, :], scale[None, :], angle, positive, 40,
+                          np.array([1e-9 * L * 10]))
+    assert ok[0]
+    res = minimize(lambda m: float(np.sum((m - x * scale) ** 2)), x * scale,
+                   constraints=[{"type": "eq", "fun": lambda m: f(m / scale)}],
+                   bounds=[(0, None) if p else (None, None) for p in positive],
+                   method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
+    assert res.success
+    assert dist[0] == pytest.approx(math.sqrt(res.fun), rel=1e-5)
+    unsettled = int((~settled).sum())
+    assert any(f"{unsettled} design(s)" in n for n in b.notes) == bool(unsettled)
