@@ -277,6 +277,33 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
         _NUMERIC[_key(mech)] = num
     d0 = dict(resolve_design(mech, design).items())
     names = tuple(p.name for p in mech.parameters)
+    box = _checked_box(mech, d0, names, over, ranges)
+    walls = Walls(mech, analysis)
+    x0 = np.array([d0[n] for n in names], float)
+    X, axes, mesh_shape, shown_box = _samples(mech, names, x0, box, over, samples, seed)
+    ok = _admissible(mech, X)
+    labels, keys, picks = group_cells(walls, np.where(ok[:, None], X, np.nan)
+                                      if not ok.all() else X)
+    labels[~ok] = -1
+    cells, complete = _traced_cells(mech, names, X, keys, picks, confirm, workers, scheduler,
+                                    deadline, progress)
+    notes = [f"{cid}: not a wall ({why})" for cid, why in walls.skipped]
+    if not complete:
+        notes.append("not every cell was traced (time budget or work budget)")
+    cells, bad = _locate_disagreements(mech, cells, deadline, notes)
+    if len(over) == 1 and bad:
+        cells = _split_strip(cells, labels, X[:, names.index(over[0])], over[0])
+    grid = labels.reshape(mesh_shape) if over else None
+    wall_values = (walls.values(X).T.reshape((len(walls),) + mesh_shape) if over else None)
+    s0 = walls.signs(x0[None, :])[0] if len(walls) else np.zeros(0, dtype=np.int8)
+    return Atlas(mech.name, names, walls.walls, walls.skipped, shown_box, tuple(over), d0,
+                 tuple(int(v) for v in s0), cells, int(len(X)), axes, grid, wall_values,
+                 complete, tuple(notes))
+
+
+def _checked_box(mech: Mechanism, d0: Dict[str, float], names, over, ranges):
+    """The box of the atlas (`default_ranges`, overridden by `ranges`), after checking
+    `over` and `ranges` name parameters and every range is A < B."""
     unknown = [n for n in list(over) + list(ranges or {}) if n not in names]
     if unknown:
         raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; the mechanism has "
@@ -288,10 +315,13 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     for n, (a, b) in box.items():
         if not (math.isfinite(a) and math.isfinite(b) and a < b):
             raise ValueError(f"--range {n}={a}:{b}: wants A < B, both finite")
-    walls = Walls(mech, analysis)
-    x0 = np.array([d0[n] for n in names], float)
+    return box
+
+
+def _samples(mech, names, x0, box, over, samples, seed):
+    """The sampled designs: a grid through x0 over the slice's axes, or seeded uniform
+    samples of the whole box. Returns (X, axes, the grid's shape, the box shown)."""
     rng = np.random.default_rng(seed)
-    axes: Tuple[np.ndarray, ...] = ()
     if over:
         per_axis = samples or (400 if len(over) == 1 else 120)
         axes = tuple(np.linspace(box[n][0], box[n][1], per_axis) for n in over)
@@ -299,23 +329,30 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
         X = np.tile(x0, (mesh[0].size, 1))
         for n, m in zip(over, mesh):
             X[:, names.index(n)] = m.ravel()
-        shown_box = {n: box[n] for n in over}
-    else:
-        n = samples or 4000
-        lo = np.array([box[k][0] for k in names])
-        hi = np.array([box[k][1] for k in names])
-        X = lo + (hi - lo) * rng.uniform(size=(n, len(names)))
-        shown_box = box
-    # Designs the file's assumptions refuse (a positive parameter ≤ 0) are not samples.
+        return X, axes, mesh[0].shape, {n: box[n] for n in over}
+    n = samples or 4000
+    lo = np.array([box[k][0] for k in names])
+    hi = np.array([box[k][1] for k in names])
+    X = lo + (hi - lo) * rng.uniform(size=(n, len(names)))
+    return X, (), (), box
+
+
+def _admissible(mech: Mechanism, X: np.ndarray) -> np.ndarray:
+    """Designs the file's assumptions accept (a positive parameter > 0, a nonzero one ≠ 0):
+    the others are not samples."""
     ok = np.ones(len(X), dtype=bool)
     for i, p in enumerate(mech.parameters):
         if p.positive:
             ok &= X[:, i] > 0
         if p.nonzero:
             ok &= X[:, i] != 0
-    labels, keys, picks = group_cells(walls, np.where(ok[:, None], X, np.nan)
-                                      if not ok.all() else X)
-    labels[~ok] = -1
+    return ok
+
+
+def _traced_cells(mech, names, X, keys, picks, confirm, workers, scheduler, deadline,
+                  progress) -> Tuple[Tuple[AtlasCell, ...], bool]:
+    """Every cell traced at its representative and (`confirm`) at its second design, as
+    independent tasks; (the cells, whether every trace was complete)."""
     designs, owners = [], []
     for i, (rep, second, _) in enumerate(picks):
         designs.append(dict(zip(names, map(float, X[rep]))))
@@ -331,9 +368,12 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     cells = tuple(AtlasCell(k, picks[i][2], firsts[i], seconds[i]) for i, k in enumerate(keys))
     complete = all(c is not None for c in traced) and all(
         c.cell.complete for c in cells if c.cell is not None)
-    notes = [f"{cid}: not a wall ({why})" for cid, why in walls.skipped]
-    if not complete:
-        notes.append("not every cell was traced (time budget or work budget)")
+    return cells, complete
+
+
+def _locate_disagreements(mech, cells, deadline, notes: List[str]):
+    """Cells whose second design disagrees with the representative: a hidden wall located
+    by bisection (`locate_hidden_wall`), and a note. Returns (cells, their indices)."""
     bad = [i for i, c in enumerate(cells) if c.confirmed is False]
     if bad:
         cells = tuple(dataclasses.replace(c, hidden=locate_hidden_wall(mech, c.cell, c.second,
@@ -343,12 +383,4 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
                      + ", ".join(str(i + 1) for i in bad)
                      + ": a wall the conditions do not report cuts them (located by "
                        "bisection between the two designs)")
-    if len(over) == 1 and bad:
-        cells = _split_strip(cells, labels, X[:, names.index(over[0])], over[0])
-    grid = labels.reshape(mesh[0].shape) if over else None
-    wall_values = (walls.values(X).T.reshape((len(walls),) + mesh[0].shape)
-                   if over else None)
-    s0 = walls.signs(x0[None, :])[0] if len(walls) else np.zeros(0, dtype=np.int8)
-    return Atlas(mech.name, names, walls.walls, walls.skipped, shown_box, tuple(over), d0,
-                 tuple(int(v) for v in s0), cells, int(len(X)), axes, grid, wall_values,
-                 complete, tuple(notes))
+    return cells, bad
