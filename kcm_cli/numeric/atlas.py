@@ -278,7 +278,7 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     d0 = dict(resolve_design(mech, design).items())
     names = tuple(p.name for p in mech.parameters)
     box = _checked_box(mech, d0, names, over, ranges)
-    walls = Walls(mech, analysis)
+    walls = Walls(mech, analysis, regions=True)
     x0 = np.array([d0[n] for n in names], float)
     X, axes, mesh_shape, shown_box = _samples(mech, names, x0, box, over, samples, seed)
     ok = _admissible(mech, X)

@@ -32,6 +32,10 @@ class Wall:
     corank: int
     expr: sympy.Expr
     text: str  # the factor as printed (parameters in file order)
+    # "factor": the design is singular on it; "region": a boundary of a factor's region
+    # (an unloaded chain's polygon inequality or equation of `Condition.regions` becoming
+    # an equality), a wall of the atlas where the factor's realisation starts or stops.
+    kind: str = "factor"
 
 
 def _vectorised(expr: sympy.Expr, params: Sequence[sympy.Symbol]):
@@ -45,9 +49,41 @@ def _vectorised(expr: sympy.Expr, params: Sequence[sympy.Symbol]):
     return call
 
 
+def _region_walls(analysis: Analysis, by_name, names, have: Sequence[Wall]) -> List[Wall]:
+    """The boundaries of the conditions' explicit regions (`singular.regions`): every
+    `Closes` inequality Σ others − 2·side ≥ 0 and every `Closes` equation, each h = 0 once
+    (up to sign), none that is already a wall or a constant."""
+    from kcm_cli.singular.conditions import Closes
+    from kcm_cli.singular.factors import sign_key
+
+    seen = {k for w in have for k in sign_key(w.expr)}
+    out: List[Wall] = []
+    for cond in analysis.conditions:
+        for region in cond.regions:
+            for part in region.parts:
+                if not isinstance(part, Closes):
+                    continue
+                eq = part.equation
+                for h in ((eq,) if eq is not None else part.inequalities()):
+                    h = sympy.sympify(h)
+                    h = h.xreplace({x: by_name[x.name] for x in h.free_symbols
+                                    if x.name in by_name})
+                    if not h.free_symbols:
+                        continue
+                    key = sign_key(h)
+                    if key & seen:
+                        continue
+                    seen |= key
+                    out.append(Wall(cond.id, cond.corank, h, ordered_sstr(h, names),
+                                    kind="region"))
+    return out
+
+
 class Walls:
     """The factors of a mechanism's explicit conditions, with their gradients, as numpy
-    functions of an (n, d) array of designs (d = the parameters, in file order).
+    functions of an (n, d) array of designs (d = the parameters, in file order); with
+    `regions`, also the boundaries of the conditions' explicit regions (the atlas' walls;
+    `kcm check --designs` uses the factors only).
 
     >>> from pathlib import Path
     >>> import kcm_cli
@@ -59,7 +95,7 @@ class Walls:
     (7, [1, 1, -1, 1, -1, -1, -1])
     """
 
-    def __init__(self, mech: Mechanism, analysis: Analysis):
+    def __init__(self, mech: Mechanism, analysis: Analysis, regions: bool = False):
         self.names = tuple(p.name for p in mech.parameters)
         self.params = tuple(mech.design_symbols)
         by_name = {p.name: p.symbol for p in mech.parameters}
@@ -82,6 +118,8 @@ class Walls:
                                          "design space into cells"))
             else:
                 skipped.append((cond.id, "implicit (system): no factor to evaluate"))
+        if regions:
+            walls += _region_walls(analysis, by_name, self.names, walls)
         self.walls = tuple(walls)
         self.skipped = tuple(skipped)
         # Conditions with a factor identically 0: every design is on them (singular).

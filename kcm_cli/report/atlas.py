@@ -130,7 +130,8 @@ def lines(atlas, path: Optional[str] = None) -> str:
            f"{len(atlas.walls)} wall(s), {len(atlas.cells)} cell(s) from {atlas.samples} "
            "sampled designs"]
     for k, w in enumerate(atlas.walls, 1):
-        out.append(f"  wall {k}: {w.text} = 0  ({w.condition})")
+        what = w.condition if w.kind == "factor" else f"a region boundary of {w.condition}"
+        out.append(f"  wall {k}: {w.text} = 0  ({what})")
     mine = atlas.design_cell
     for i, c in enumerate(atlas.cells):
         tag = "  <- the file's design" if i == mine else ""
@@ -183,7 +184,9 @@ def atlas_json(atlas, path: Optional[str] = None) -> Dict:
         "parameters": list(atlas.parameters),
         "over": list(atlas.over),
         "ranges": {k: [a, b] for k, (a, b) in atlas.ranges.items()},
-        "walls": [{"condition": w.condition, "factor": w.text} for w in atlas.walls],
+        "walls": [dict({"condition": w.condition, "factor": w.text},
+                       **({"kind": w.kind} if w.kind != "factor" else {}))
+                  for w in atlas.walls],
         "not_walls": [{"condition": cid, "reason": why} for cid, why in atlas.skipped],
         "samples": atlas.samples,
         "design": atlas.design,
