@@ -233,3 +233,32 @@ def test_rrrp_classical(rrrp):
         cell = cell_of(num, {"d0": d0, "l1": l1, "l2": l2, "d3": d3})
         got = sum(c.motion("J0").turns for c in cell.components)
         assert got == expect, (d0, l1, l2, d3, cell)
+
+
+def test_region_boundaries_are_atlas_walls_not_batch_walls():
+    """Watt I's loop conditions carry explicit regions (the other dyad closes: polygon
+    inequalities): with `regions` each inequality Σ others − 2·side is a wall (once, up to
+    sign), tagged "region"; the batch's walls are the factors only."""
+    import sympy
+
+    from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.numeric.walls import Walls
+    from kcm_cli.singular.conditions import Closes
+    from paths import CATALOGUE
+
+    mech = load_mechanism(CATALOGUE / "watt1.yaml")
+    an = analyse(mech)
+    plain, with_regions = Walls(mech, an), Walls(mech, an, regions=True)
+    assert all(w.kind == "factor" for w in plain.walls)
+    extra = [w for w in with_regions.walls if w.kind == "region"]
+    assert len(with_regions) == len(plain) + len(extra) and extra
+    expected = set()
+    for c in an.conditions:
+        for r in c.regions:
+            for p in r.parts:
+                if isinstance(p, Closes):
+                    for h in ((p.equation,) if p.equation is not None else p.inequalities()):
+                        expected.add(frozenset({sympy.expand(h), sympy.expand(-h)}))
+    got = {frozenset({sympy.expand(w.expr), sympy.expand(-w.expr)}) for w in extra}
+    assert got == expected - {frozenset({sympy.expand(w.expr), sympy.expand(-w.expr)})
+                              for w in plain.walls}
