@@ -26,9 +26,10 @@ def motion_words(m) -> str:
     return f"{m.joint} rocks in [{_num(m.range[0])}, {_num(m.range[1])}]"
 
 
-def cell_summary(cell) -> str:
+def cell_summary(cell, sampled: bool = True) -> str:
     """The cell in a few words: its label (four-bar) or which joints turn, and how many
-    components its C-space has."""
+    components its C-space has (and, when `sampled`, the sample count of a sampled
+    C-space)."""
     if cell is None:
         return "not traced (time budget)"
     if not cell.assembles:
@@ -39,7 +40,7 @@ def cell_summary(cell) -> str:
     turning = sorted({m.joint for c in cell.components for m in c.motions if m.turns})
     head = cell.label or (("turns: " + ", ".join(turning)) if turning else "no joint turns")
     extra = ", singular point" if cell.singular else ""
-    if getattr(cell, "sampling", None) is not None:
+    if sampled and getattr(cell, "sampling", None) is not None:
         extra += f", sampled: {cell.sampling.samples} points"
     return f"{head} ({n} component{'s' if n != 1 else ''}{extra})"
 
@@ -52,7 +53,7 @@ def class_key(cell) -> str:
         return "does not assemble"
     if cell.label:
         return cell.label
-    return cell_summary(cell)
+    return cell_summary(cell, sampled=False)
 
 
 def cell_lines(cell, indent: str = "") -> List[str]:

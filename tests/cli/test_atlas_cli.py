@@ -168,3 +168,24 @@ def test_scheduler_option_on_a_local_cluster(capsys, tmp_path):
         assert cluster.scheduler_address.startswith("tcp://")
         _, two, _ = kcm(capsys, *args, "--scheduler", cluster.scheduler_address)
     assert one == two and len(json.loads(one)["designs"]) == 3
+
+
+def test_check_json_sampled_cell_fivebar(capsys):
+    """A 2-dof cell (the five-bar) is sampled: the JSON says how (`sampling`) and keeps the
+    contract; the words say it was sampled."""
+    fivebar = str(CATALOGUE / "fivebar.yaml")
+    code, out, _ = kcm(capsys, "check", fivebar, "--format", "json")
+    cell = json.loads(out)["cell"]
+    valid(cell, "cell")
+    contract(cell)
+    assert cell["traced"] and cell["sampling"]["seed"] == 0
+    assert cell["sampling"]["samples"] > 0 and len(cell["components"]) == 1
+    code, out, _ = kcm(capsys, "check", fivebar)
+    assert "sampled: " in out and "J2 rocks in [" in out
+
+
+def test_check_3rpr_cell_is_assembly_only(capsys):
+    code, out, _ = kcm(capsys, "check", str(CATALOGUE / "3rpr.yaml"), "--format", "json")
+    cell = json.loads(out)["cell"]
+    valid(cell, "cell")
+    assert cell["assembles"] and not cell["traced"] and "sampling" not in cell
