@@ -167,3 +167,26 @@ def test_3rpr_is_not_sampled_and_says_why():
     cell = cell_of(num)
     assert cell.assembles and not cell.traced and cell.sampling is None
     assert "dimension ≤ 2 are sampled" in cell.notes[0]
+
+
+@pytest.mark.slow
+def test_fivebar_atlas_cells_follow_the_rules():
+    """Every cell of a five-bar map (over l1, l5) has, at its representative, the
+    component count and turning joints of the literature's rules, and is confirmed at its
+    second design when it has one."""
+    from kcm_cli.numeric.atlas import build_atlas
+    from kcm_cli.singular.analyse import analyse
+
+    mech = load_mechanism(CATALOGUE / "fivebar.yaml")
+    atlas = build_atlas(mech, analyse(mech), over=["l1", "l5"], samples=16, confirm=True)
+    assert len(atlas.cells) >= 6
+    for c in atlas.cells:
+        l = c.cell.design
+        if not c.cell.assembles:
+            assert 2 * max(l.values()) >= sum(l.values())
+            continue
+        assert c.cell.n_components == km_components(l), l
+        for comp in c.cell.components:
+            for j in SIDES:
+                assert comp.motion(j).turns == turns(l, j), (l, j)
+        assert c.confirmed in (True, None)
