@@ -184,7 +184,8 @@ class _Space:
                max_steps: int = None) -> Tuple[np.ndarray, List]:
         """Continuation from every A[i] towards B[i], all at once: each step moves the
         current point 1/(steps left) of the way to B[i] and projects it back onto F = 0;
-        held when every projection converges and no step jumps more than twice the planned step (length / steps).
+        held when every projection converges and no step jumps more than twice the
+        planned step (length / steps).
         Returns (held mask, chains of points). Pairs farther than MAX_STEPS steps are not
         tried (not held)."""
         n = len(A)
@@ -221,51 +222,79 @@ def sample_cspace(num: NumericKCM, delta: Sequence[float], starts: int = 600, se
                   gap: float = 0.1, deadline: Optional[Deadline] = None) -> SampledCSpace:
     """The components of the C-space of a design, sampled (see the module docstring)."""
     sp = _Space(num, np.asarray(delta, float), step)
-    rng = np.random.default_rng(seed)
-    p = num.p
     box = 2.0 * sp.R
+    U = _seed_samples(sp, starts, seed, box)
+    n = len(U)
+    if n == 0:
+        return SampledCSpace([], Sampling(METHOD, starts, 0, box, seed), notes=(
+            f"no start of {starts} reached the C-space: the design does not assemble "
+            "(sampled)",))
+    uf = _Union(n)
+    edge_chains: Dict[Tuple[int, int], Optional[np.ndarray]] = {}
+    _join_neighbours(sp, U, uf, edge_chains, neighbours, step)
+    _merge_components(sp, U, uf, edge_chains, merge_tries, step, deadline)
+    lab = np.array([uf.find(i) for i in range(n)])
+    comps = []
+    for r in sorted(set(lab.tolist())):
+        chains = [c for (i, j), c in sorted(edge_chains.items(), key=lambda kv: kv[0])
+                  if c is not None and lab[i] == r]
+        comps.append(SampledComponent(U[np.flatnonzero(lab == r)], chains))
+    # Singular points: the smallest singular value of JF, relative, on the samples.
+    sv = np.linalg.svd(sp.bk.J(U, sp.delta), compute_uv=False)
+    singular = bool((sv[:, num.c - 1] <= 1e-6 * sv[:, 0]).any()) if num.c else False
+    return SampledCSpace(comps, Sampling(METHOD, starts, n, box, seed), singular=singular,
+                         complete=not (deadline is not None and deadline.expired()))
+
+
+def _seed_samples(sp: "_Space", starts: int, seed: int, box: float) -> np.ndarray:
+    """Seeded starts (angles uniform, translations uniform in ±R) projected onto F = 0;
+    the converged ones inside the box, angles wrapped, near-duplicates dropped."""
+    rng = np.random.default_rng(seed)
+    p = sp.num.p
     U0 = np.where(sp.mask, rng.uniform(-math.pi, math.pi, (starts, p)),
                   rng.uniform(-sp.R, sp.R, (starts, p)))
     U, ok = project(sp.bk, U0, sp.delta, sp.tol, maxit=40, max_step=0.5 * sp.R)
     U = U[ok]
     U[:, sp.mask] = np.mod(U[:, sp.mask] + math.pi, TWO_PI) - math.pi
     U = U[(np.abs(U[:, ~sp.mask]) <= box).all(axis=1)] if (~sp.mask).any() else U
-    U = _distinct(sp, U, 1e-6)
+    return _distinct(sp, U, 1e-6)
+
+
+def _join_neighbours(sp, U, uf: _Union, edge_chains, neighbours: int, step: float) -> None:
+    """Join every sample to its `neighbours` nearest where a continuation holds."""
     n = len(U)
-    notes: List[str] = []
-    if n == 0:
-        return SampledCSpace([], Sampling(METHOD, starts, 0, box, seed), notes=(
-            f"no start of {starts} reached the C-space: the design does not assemble "
-            "(sampled)",))
-    uf = _Union(n)
-    edge_chains: Dict[Tuple[int, int], np.ndarray] = {}
-    # Nearest neighbours, in blocks.
     pairs = set()
     k = min(neighbours, n - 1)
-    for s in range(0, n, 256):
+    for s in range(0, n, 256):  # nearest neighbours, in blocks
         Dm = sp.dist(U[s:s + 256, None, :], U[None, :, :])
         for r, row in enumerate(Dm):
             i = s + r
-            order = np.argsort(row, kind="stable")
-            for j in order[1:k + 1]:
+            for j in np.argsort(row, kind="stable")[1:k + 1]:
                 pairs.add((min(i, int(j)), max(i, int(j))))
     pairs = sorted(pairs)
-    if pairs:
-        a = np.array([q[0] for q in pairs])
-        b = np.array([q[1] for q in pairs])
-        held, ch = sp.chains(U[a], U[b], step)
-        for t, (i, j) in enumerate(pairs):
-            if held[t]:
-                uf.join(i, j)
-                edge_chains[(i, j)] = ch[t]
-    # Merge attempts: from every component, its `merge_tries` closest pairs of samples to
-    # samples outside it, with finer steps; rounds until nothing joins.
+    if not pairs:
+        return
+    a = np.array([q[0] for q in pairs])
+    b = np.array([q[1] for q in pairs])
+    held, ch = sp.chains(U[a], U[b], step)
+    for t, (i, j) in enumerate(pairs):
+        if held[t]:
+            uf.join(i, j)
+            edge_chains[(i, j)] = ch[t]
+
+
+def _merge_components(sp, U, uf: _Union, edge_chains, merge_tries: int, step: float,
+                      deadline: Optional[Deadline], rounds: int = 12) -> None:
+    """Merge attempts: from every component, its `merge_tries` closest pairs of samples to
+    samples outside it, with finer and more steps; rounds until nothing joins. A pair
+    tried and not held is recorded (None) and not tried again."""
+    n = len(U)
     Dall = None
-    for _ in range(12):
+    for _ in range(rounds):
         lab = np.array([uf.find(i) for i in range(n)])
         roots = sorted(set(lab.tolist()))
         if len(roots) <= 1 or (deadline is not None and deadline.expired()):
-            break
+            return
         if Dall is None:
             Dall = np.vstack([sp.dist(U[s:s + 256, None, :], U[None, :, :])
                               for s in range(0, n, 256)])
@@ -273,42 +302,24 @@ def sample_cspace(num: NumericKCM, delta: Sequence[float], starts: int = 600, se
         for r in roots:
             inside = lab == r
             sub = np.where(inside[:, None] & ~inside[None, :], Dall, np.inf)
-            flat = np.argsort(sub, axis=None, kind="stable")[:merge_tries]
-            for f in flat:
+            for f in np.argsort(sub, axis=None, kind="stable")[:merge_tries]:
                 i, j = divmod(int(f), n)
                 if np.isfinite(sub[i, j]):
                     tries.add((min(i, j), max(i, j)))
         tries = sorted(t for t in tries if t not in edge_chains)
         if not tries:
-            break
+            return
         ta = [t[0] for t in tries]
         tb = [t[1] for t in tries]
         held, ch = sp.chains(U[ta], U[tb], step / 2.0, max_steps=4 * MAX_STEPS)
         joined = False
         for t in range(len(ta)):
-            edge_chains.setdefault((ta[t], tb[t]), None)
+            edge_chains[(ta[t], tb[t])] = ch[t] if held[t] else None
             if held[t]:
-                if uf.find(ta[t]) != uf.find(tb[t]):
-                    joined = True
+                joined |= uf.find(ta[t]) != uf.find(tb[t])
                 uf.join(ta[t], tb[t])
-                edge_chains[(ta[t], tb[t])] = ch[t]
         if not joined:
-            break
-    edge_chains = {k: v for k, v in edge_chains.items() if v is not None}
-    lab = np.array([uf.find(i) for i in range(n)])
-    roots = sorted(set(lab.tolist()))
-    comps = []
-    for r in roots:
-        members = np.flatnonzero(lab == r)
-        chains = [c for (i, j), c in sorted(edge_chains.items()) if lab[i] == r]
-        comps.append(SampledComponent(U[members], chains))
-    # Singular points: the smallest singular value of JF, relative, on the samples.
-    J = sp.bk.J(U, sp.delta)
-    sv = np.linalg.svd(J, compute_uv=False)
-    singular = bool((sv[:, num.c - 1] <= 1e-6 * sv[:, 0]).any()) if num.c else False
-    return SampledCSpace(comps, Sampling(METHOD, starts, n, box, seed), singular=singular,
-                         complete=not (deadline is not None and deadline.expired()),
-                         notes=tuple(notes))
+            return
 
 
 def _distinct(sp: _Space, U: np.ndarray, tol: float) -> np.ndarray:

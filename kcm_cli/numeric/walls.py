@@ -177,9 +177,9 @@ class Walls:
 
         Per design, the walls are refined in first-order order, `candidates` at a time,
         while one not yet refined is nearer to first order than the best settled distance
-        (exact for linear factors; a heuristic for curved ones), each by
-        at most `iters` closest-point Newton steps (a row stops once it is on g = 0 and no
-        longer moves: one or two steps for a linear factor) m ← m0 − G (g + G·(m0 − m)) / |G|² in the
+        (exact for linear factors; a heuristic for curved ones), each by at most `iters`
+        closest-point Newton steps m ← m0 − G (g + G·(m0 − m)) / |G|² (a row stops once it
+        is on g = 0 and no longer moves: one or two steps for a linear factor) in the
         metric coordinates m (lengths as they are, angles × L); a positive parameter that
         goes below 0 is set to 0 and held, and the steps are repeated on that face. The
         nearest of the projections that reach g = 0 (|g| / |G| within 1e-9 of the design's
@@ -194,21 +194,13 @@ class Walls:
         L = np.sqrt(np.mean(lengths ** 2, axis=1)) if lengths.shape[1] else np.ones(n)
         L = np.where((L > 0) & np.isfinite(L), L, 1.0)
         w = np.where(angle[None, :], L[:, None], 1.0)  # m = w · δ
-        # First order in the metric: |g| / |∇g / w|.
-        V = self.values(X)
-        first = np.empty((n, m_walls))
-        for k in range(m_walls):
-            G = self._grads(k, X) / w
-            gn = np.linalg.norm(G, axis=1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                first[:, k] = np.where(gn > 0, np.abs(V[:, k]) / np.where(gn > 0, gn, 1.0),
-                                       np.where(V[:, k] == 0, 0.0, np.inf))
+        first = self._first_order(X, w)
         order = np.argsort(first, axis=1, kind="stable")
         best = np.full(n, np.inf)
         best_k = order[:, 0].copy()
         conv_best = np.zeros(n, dtype=bool)
-        size = L * np.maximum(1.0, np.linalg.norm(X / np.where(angle[None, :], 1.0, L[:, None]),
-                                                  axis=1))
+        xi = X / np.where(angle[None, :], 1.0, L[:, None])
+        size = L * np.maximum(1.0, np.linalg.norm(xi, axis=1))
         # Rounds of `candidates` walls in first-order order, while a wall not yet refined
         # is nearer to first order than the best settled distance.
         rows_all = np.arange(n)
@@ -233,6 +225,19 @@ class Walls:
         best[none] = first[none, order[none, 0]]
         best_k[none] = order[none, 0]
         return best, best_k, conv_best
+
+    def _first_order(self, X: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """|g| / |∇g / w| for every row and wall: the first-order distance in the metric
+        (0 on a wall, inf where ∇g = 0 off it)."""
+        V = self.values(X)
+        first = np.empty(V.shape)
+        for k in range(len(self.walls)):
+            G = self._grads(k, X) / w
+            gn = np.linalg.norm(G, axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                first[:, k] = np.where(gn > 0, np.abs(V[:, k]) / np.where(gn > 0, gn, 1.0),
+                                       np.where(V[:, k] == 0, 0.0, np.inf))
+        return first
 
     def _project(self, k, X, w, angle, positive, iters, tol):
         """Closest-point Newton onto g_k = 0 from every row of X, positive coordinates kept
