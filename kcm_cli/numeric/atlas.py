@@ -290,7 +290,8 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     notes = [f"{cid}: not a wall ({why})" for cid, why in walls.skipped]
     if not complete:
         notes.append("not every cell was traced (time budget or work budget)")
-    cells, bad = _locate_disagreements(mech, cells, deadline, notes)
+    implicit = [cid for cid, why in walls.skipped if why.startswith("implicit")]
+    cells, bad = _locate_disagreements(mech, cells, deadline, notes, implicit)
     if len(over) == 1 and bad:
         cells = _split_strip(cells, labels, X[:, names.index(over[0])], over[0])
     grid = labels.reshape(mesh_shape) if over else None
@@ -371,9 +372,10 @@ def _traced_cells(mech, names, X, keys, picks, confirm, workers, scheduler, dead
     return cells, complete
 
 
-def _locate_disagreements(mech, cells, deadline, notes: List[str]):
+def _locate_disagreements(mech, cells, deadline, notes: List[str], implicit=()):
     """Cells whose second design disagrees with the representative: a hidden wall located
-    by bisection (`locate_hidden_wall`), and a note. Returns (cells, their indices)."""
+    by bisection (`locate_hidden_wall`), and a note naming the implicit conditions (no
+    factor, so no wall) that can make it. Returns (cells, their indices)."""
     bad = [i for i, c in enumerate(cells) if c.confirmed is False]
     if bad:
         cells = tuple(dataclasses.replace(c, hidden=locate_hidden_wall(mech, c.cell, c.second,
@@ -382,5 +384,9 @@ def _locate_disagreements(mech, cells, deadline, notes: List[str]):
         notes.append("the second design disagrees with the representative in cell(s) "
                      + ", ".join(str(i + 1) for i in bad)
                      + ": a wall the conditions do not report cuts them (located by "
-                       "bisection between the two designs)")
+                       "bisection between the two designs)"
+                     + ("; implicit conditions, not walls, that can make it: "
+                        + ", ".join(implicit) if implicit else
+                        "; no implicit condition is reported: a wall missing from the "
+                        "analysis"))
     return cells, bad
