@@ -285,8 +285,10 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     labels, keys, picks = group_cells(walls, np.where(ok[:, None], X, np.nan)
                                       if not ok.all() else X)
     labels[~ok] = -1
+    extra = _seconds_nearby(mech, walls, X, keys, picks, [names.index(n) for n in over]
+                            or list(range(len(names))), seed) if confirm else {}
     cells, complete = _traced_cells(mech, names, X, keys, picks, confirm, workers, scheduler,
-                                    deadline, progress)
+                                    deadline, progress, extra)
     notes = [f"{cid}: not a wall ({why})" for cid, why in walls.skipped]
     if not complete:
         notes.append("not every cell was traced (time budget or work budget)")
@@ -350,16 +352,43 @@ def _admissible(mech: Mechanism, X: np.ndarray) -> np.ndarray:
     return ok
 
 
+def _seconds_nearby(mech, walls: Walls, X, keys, picks, free, seed: int,
+                    tries: int = 200) -> Dict[int, np.ndarray]:
+    """For a cell with a single sample (no second design to confirm it): a second design of
+    the same cell, drawn (seeded) around its representative along the `free` parameters,
+    within a tenth of the sampled span, up to `tries` draws: {cell index: design}."""
+    lo, hi = np.nanmin(X, axis=0), np.nanmax(X, axis=0)
+    span = np.where(hi - lo > 0, hi - lo, 1.0)
+    out = {}
+    for i, (rep, second, _) in enumerate(picks):
+        if second is not None:
+            continue
+        rng = np.random.default_rng([seed, i])
+        D = np.tile(X[rep], (tries, 1))
+        for j in free:
+            D[:, j] += rng.uniform(-0.1, 0.1, tries) * span[j]
+        ok = _admissible(mech, D)
+        S = walls.signs(D) if len(walls) else np.zeros((tries, 0), dtype=np.int8)
+        same = ok & (S == np.array(keys[i], dtype=np.int8)).all(axis=1)
+        same &= np.linalg.norm((D - X[rep]) / span, axis=1) > 0
+        if same.any():
+            out[i] = D[int(np.argmax(same))]
+    return out
+
+
 def _traced_cells(mech, names, X, keys, picks, confirm, workers, scheduler, deadline,
-                  progress) -> Tuple[Tuple[AtlasCell, ...], bool]:
-    """Every cell traced at its representative and (`confirm`) at its second design, as
-    independent tasks; (the cells, whether every trace was complete)."""
+                  progress, extra=None) -> Tuple[Tuple[AtlasCell, ...], bool]:
+    """Every cell traced at its representative and (`confirm`) at its second design (a
+    sample, or for a one-sample cell a design drawn near it: `extra`), as independent
+    tasks; (the cells, whether every trace was complete)."""
     designs, owners = [], []
+    extra = extra or {}
     for i, (rep, second, _) in enumerate(picks):
         designs.append(dict(zip(names, map(float, X[rep]))))
         owners.append((i, 0))
-        if confirm and second is not None:
-            designs.append(dict(zip(names, map(float, X[second]))))
+        if confirm and (second is not None or i in extra):
+            x2 = X[second] if second is not None else extra[i]
+            designs.append(dict(zip(names, map(float, x2))))
             owners.append((i, 1))
     traced = _trace_cells(mech, designs, workers, scheduler, deadline, progress)
     firsts: List[Optional[Cell]] = [None] * len(keys)

@@ -262,3 +262,23 @@ def test_region_boundaries_are_atlas_walls_not_batch_walls():
     got = {frozenset({sympy.expand(w.expr), sympy.expand(-w.expr)}) for w in extra}
     assert got == expected - {frozenset({sympy.expand(w.expr), sympy.expand(-w.expr)})
                               for w in plain.walls}
+
+
+def test_one_sample_cells_get_a_second_design_nearby(fourbar):
+    """On a coarse strip (7 grid points) two four-bar cells hold one sample each: their
+    second design is drawn near the representative, in the same sign cell, and confirms
+    Barker's class there."""
+    an = analyse(fourbar)
+    a = build_atlas(fourbar, an, over=["l1"], samples=7)
+    single = [c for c in a.cells if c.samples == 1]
+    assert single
+    from kcm_cli.numeric.walls import Walls
+
+    w = Walls(fourbar, an, regions=True)
+    for c in single:
+        assert c.second is not None and c.confirmed is True
+        x2 = np.array([[c.second.design[n] for n in ("l1", "l2", "l3", "l4")]])
+        assert tuple(int(v) for v in w.signs(x2)[0]) == c.signs
+        assert c.second.design != c.cell.design
+        l = c.second.design
+        assert c.second.label == barker_class(l["l1"], l["l2"], l["l3"], l["l4"])
