@@ -10,13 +10,15 @@ dimension μ ≥ 2 is sampled instead, deterministically (one seed):
    not converge, or land outside the box |translation| ≤ 2R (the *sampling box*: kcm's
    slides are unbounded, so a C-space may be too), are dropped; duplicates merged.
 2. **Components.** Each sample is joined to its `neighbours` nearest samples (metric:
-   translations in units of the design's length scale, angles in radians, modulo 2π)
-   when a *continuation* holds: the straight segment between the two, cut into steps of
-   at most `step`, projected point by point onto F = 0, stays a chain of points each
-   within 2·step of the next. Union–find on the joined pairs gives the components; then
-   every pair of components is tried once more at its `merge_tries` closest pairs of
-   samples (finer steps). Two samples are in one component only when such a chain joins
-   them, so a count can be too high (sampling too sparse), never too low.
+   angles in radians, modulo 2π, translations in units of R/π) when a *continuation*
+   holds: from one sample towards the other, each step moving 1/(steps left) of the way
+   and projected back onto F = 0, every projection converging and no step jumping more
+   than twice the planned step (length / steps, at most `step`). Union–find on the joined
+   pairs gives the components; then, in rounds, every component is tried once more at
+   its `merge_tries` closest pairs of samples to samples outside it (finer, more steps).
+   Two samples are in one component only when such a chain joins them, so a count can be
+   too high (sampling too sparse) and is too low only if two components come within a
+   step's jump of each other.
 3. **Joint motions**, per component. An R joint's relative angle θ₊ − θ₋ is read on the
    samples and on the continuation chains (the short arcs between consecutive points of
    a chain are swept). Each gap of the covered circle wider than `gap` rad is probed: from
@@ -24,8 +26,8 @@ dimension μ ≥ 2 is sampled instead, deterministically (one seed):
    in steps of `gap`/2; points reached are added. The angle *turns* when no gap wider
    than `gap` is left; otherwise its range is the complement of the largest gap. A P
    joint's slide range is [min, max] over the samples (an inner estimate), `clipped` when
-   the samples reach the sampling box (the slide is then bounded by the box, not by the
-   mechanism).
+   the samples reach half the sampling box (the slide is then bounded by the box, not by
+   the mechanism). (The probing and the reading are `numeric.cell.sampled_cell`'s.)
 
 The result says its method and its sample counts (`Sampling`).
 """
@@ -219,7 +221,7 @@ class _Space:
 
 def sample_cspace(num: NumericKCM, delta: Sequence[float], starts: int = 600, seed: int = 0,
                   neighbours: int = 10, step: float = 0.25, merge_tries: int = 3,
-                  gap: float = 0.1, deadline: Optional[Deadline] = None) -> SampledCSpace:
+                  deadline: Optional[Deadline] = None) -> SampledCSpace:
     """The components of the C-space of a design, sampled (see the module docstring)."""
     sp = _Space(num, np.asarray(delta, float), step)
     box = 2.0 * sp.R
