@@ -277,6 +277,36 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
         _NUMERIC[_key(mech)] = num
     d0 = dict(resolve_design(mech, design).items())
     names = tuple(p.name for p in mech.parameters)
+    box = _checked_box(mech, d0, names, over, ranges)
+    walls = Walls(mech, analysis, regions=True)
+    x0 = np.array([d0[n] for n in names], float)
+    X, axes, mesh_shape, shown_box = _samples(mech, names, x0, box, over, samples, seed)
+    ok = _admissible(mech, X)
+    labels, keys, picks = group_cells(walls, np.where(ok[:, None], X, np.nan)
+                                      if not ok.all() else X)
+    labels[~ok] = -1
+    extra = _seconds_nearby(mech, walls, X, keys, picks, [names.index(n) for n in over]
+                            or list(range(len(names))), seed) if confirm else {}
+    cells, complete = _traced_cells(mech, names, X, keys, picks, confirm, workers, scheduler,
+                                    deadline, progress, extra)
+    notes = [f"{cid}: not a wall ({why})" for cid, why in walls.skipped]
+    if not complete:
+        notes.append("not every cell was traced (time budget or work budget)")
+    implicit = [cid for cid, why in walls.skipped if why.startswith("implicit")]
+    cells, bad = _locate_disagreements(mech, cells, deadline, notes, implicit)
+    if len(over) == 1 and bad:
+        cells = _split_strip(cells, labels, X[:, names.index(over[0])], over[0])
+    grid = labels.reshape(mesh_shape) if over else None
+    wall_values = (walls.values(X).T.reshape((len(walls),) + mesh_shape) if over else None)
+    s0 = walls.signs(x0[None, :])[0] if len(walls) else np.zeros(0, dtype=np.int8)
+    return Atlas(mech.name, names, walls.walls, walls.skipped, shown_box, tuple(over), d0,
+                 tuple(int(v) for v in s0), cells, int(len(X)), axes, grid, wall_values,
+                 complete, tuple(notes))
+
+
+def _checked_box(mech: Mechanism, d0: Dict[str, float], names, over, ranges):
+    """The box of the atlas (`default_ranges`, overridden by `ranges`), after checking
+    `over` and `ranges` name parameters and every range is A < B."""
     unknown = [n for n in list(over) + list(ranges or {}) if n not in names]
     if unknown:
         raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; the mechanism has "
@@ -288,10 +318,13 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     for n, (a, b) in box.items():
         if not (math.isfinite(a) and math.isfinite(b) and a < b):
             raise ValueError(f"--range {n}={a}:{b}: wants A < B, both finite")
-    walls = Walls(mech, analysis)
-    x0 = np.array([d0[n] for n in names], float)
+    return box
+
+
+def _samples(mech, names, x0, box, over, samples, seed):
+    """The sampled designs: a grid through x0 over the slice's axes, or seeded uniform
+    samples of the whole box. Returns (X, axes, the grid's shape, the box shown)."""
     rng = np.random.default_rng(seed)
-    axes: Tuple[np.ndarray, ...] = ()
     if over:
         per_axis = samples or (400 if len(over) == 1 else 120)
         axes = tuple(np.linspace(box[n][0], box[n][1], per_axis) for n in over)
@@ -299,29 +332,63 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
         X = np.tile(x0, (mesh[0].size, 1))
         for n, m in zip(over, mesh):
             X[:, names.index(n)] = m.ravel()
-        shown_box = {n: box[n] for n in over}
-    else:
-        n = samples or 4000
-        lo = np.array([box[k][0] for k in names])
-        hi = np.array([box[k][1] for k in names])
-        X = lo + (hi - lo) * rng.uniform(size=(n, len(names)))
-        shown_box = box
-    # Designs the file's assumptions refuse (a positive parameter ≤ 0) are not samples.
+        return X, axes, mesh[0].shape, {n: box[n] for n in over}
+    n = samples or 4000
+    lo = np.array([box[k][0] for k in names])
+    hi = np.array([box[k][1] for k in names])
+    X = lo + (hi - lo) * rng.uniform(size=(n, len(names)))
+    return X, (), (), box
+
+
+def _admissible(mech: Mechanism, X: np.ndarray) -> np.ndarray:
+    """Designs the file's assumptions accept (a positive parameter > 0, a nonzero one ≠ 0):
+    the others are not samples."""
     ok = np.ones(len(X), dtype=bool)
     for i, p in enumerate(mech.parameters):
         if p.positive:
             ok &= X[:, i] > 0
         if p.nonzero:
             ok &= X[:, i] != 0
-    labels, keys, picks = group_cells(walls, np.where(ok[:, None], X, np.nan)
-                                      if not ok.all() else X)
-    labels[~ok] = -1
+    return ok
+
+
+def _seconds_nearby(mech, walls: Walls, X, keys, picks, free, seed: int,
+                    tries: int = 200) -> Dict[int, np.ndarray]:
+    """For a cell with a single sample (no second design to confirm it): a second design of
+    the same cell, drawn (seeded) around its representative along the `free` parameters,
+    within a tenth of the sampled span, up to `tries` draws: {cell index: design}."""
+    lo, hi = np.nanmin(X, axis=0), np.nanmax(X, axis=0)
+    span = np.where(hi - lo > 0, hi - lo, 1.0)
+    out = {}
+    for i, (rep, second, _) in enumerate(picks):
+        if second is not None:
+            continue
+        rng = np.random.default_rng([seed, i])
+        D = np.tile(X[rep], (tries, 1))
+        for j in free:
+            D[:, j] += rng.uniform(-0.1, 0.1, tries) * span[j]
+        ok = _admissible(mech, D)
+        S = walls.signs(D) if len(walls) else np.zeros((tries, 0), dtype=np.int8)
+        same = ok & (S == np.array(keys[i], dtype=np.int8)).all(axis=1)
+        same &= np.linalg.norm((D - X[rep]) / span, axis=1) > 0
+        if same.any():
+            out[i] = D[int(np.argmax(same))]
+    return out
+
+
+def _traced_cells(mech, names, X, keys, picks, confirm, workers, scheduler, deadline,
+                  progress, extra=None) -> Tuple[Tuple[AtlasCell, ...], bool]:
+    """Every cell traced at its representative and (`confirm`) at its second design (a
+    sample, or for a one-sample cell a design drawn near it: `extra`), as independent
+    tasks; (the cells, whether every trace was complete)."""
     designs, owners = [], []
+    extra = extra or {}
     for i, (rep, second, _) in enumerate(picks):
         designs.append(dict(zip(names, map(float, X[rep]))))
         owners.append((i, 0))
-        if confirm and second is not None:
-            designs.append(dict(zip(names, map(float, X[second]))))
+        if confirm and (second is not None or i in extra):
+            x2 = X[second] if second is not None else extra[i]
+            designs.append(dict(zip(names, map(float, x2))))
             owners.append((i, 1))
     traced = _trace_cells(mech, designs, workers, scheduler, deadline, progress)
     firsts: List[Optional[Cell]] = [None] * len(keys)
@@ -331,9 +398,13 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
     cells = tuple(AtlasCell(k, picks[i][2], firsts[i], seconds[i]) for i, k in enumerate(keys))
     complete = all(c is not None for c in traced) and all(
         c.cell.complete for c in cells if c.cell is not None)
-    notes = [f"{cid}: not a wall ({why})" for cid, why in walls.skipped]
-    if not complete:
-        notes.append("not every cell was traced (time budget or work budget)")
+    return cells, complete
+
+
+def _locate_disagreements(mech, cells, deadline, notes: List[str], implicit=()):
+    """Cells whose second design disagrees with the representative: a hidden wall located
+    by bisection (`locate_hidden_wall`), and a note naming the implicit conditions (no
+    factor, so no wall) that can make it. Returns (cells, their indices)."""
     bad = [i for i, c in enumerate(cells) if c.confirmed is False]
     if bad:
         cells = tuple(dataclasses.replace(c, hidden=locate_hidden_wall(mech, c.cell, c.second,
@@ -342,13 +413,9 @@ def build_atlas(mech: Mechanism, analysis: Analysis, design: Optional[Dict] = No
         notes.append("the second design disagrees with the representative in cell(s) "
                      + ", ".join(str(i + 1) for i in bad)
                      + ": a wall the conditions do not report cuts them (located by "
-                       "bisection between the two designs)")
-    if len(over) == 1 and bad:
-        cells = _split_strip(cells, labels, X[:, names.index(over[0])], over[0])
-    grid = labels.reshape(mesh[0].shape) if over else None
-    wall_values = (walls.values(X).T.reshape((len(walls),) + mesh[0].shape)
-                   if over else None)
-    s0 = walls.signs(x0[None, :])[0] if len(walls) else np.zeros(0, dtype=np.int8)
-    return Atlas(mech.name, names, walls.walls, walls.skipped, shown_box, tuple(over), d0,
-                 tuple(int(v) for v in s0), cells, int(len(X)), axes, grid, wall_values,
-                 complete, tuple(notes))
+                       "bisection between the two designs)"
+                     + ("; implicit conditions, not walls, that can make it: "
+                        + ", ".join(implicit) if implicit else
+                        "; no implicit condition is reported: a wall missing from the "
+                        "analysis"))
+    return cells, bad

@@ -19,15 +19,17 @@ def motion_words(m) -> str:
     if m.type == "P":
         if m.range is None:
             return f"{m.joint} does not move"
-        return f"{m.joint} slides in [{_num(m.range[0])}, {_num(m.range[1])}]"
+        cut = " (cut by the sampling box)" if getattr(m, "clipped", False) else ""
+        return f"{m.joint} slides in [{_num(m.range[0])}, {_num(m.range[1])}]{cut}"
     if m.turns:
         return f"{m.joint} turns fully"
     return f"{m.joint} rocks in [{_num(m.range[0])}, {_num(m.range[1])}]"
 
 
-def cell_summary(cell) -> str:
+def cell_summary(cell, sampled: bool = True) -> str:
     """The cell in a few words: its label (four-bar) or which joints turn, and how many
-    components its C-space has."""
+    components its C-space has (and, when `sampled`, the sample count of a sampled
+    C-space)."""
     if cell is None:
         return "not traced (time budget)"
     if not cell.assembles:
@@ -38,6 +40,8 @@ def cell_summary(cell) -> str:
     turning = sorted({m.joint for c in cell.components for m in c.motions if m.turns})
     head = cell.label or (("turns: " + ", ".join(turning)) if turning else "no joint turns")
     extra = ", singular point" if cell.singular else ""
+    if sampled and getattr(cell, "sampling", None) is not None:
+        extra += f", sampled: {cell.sampling.samples} points"
     return f"{head} ({n} component{'s' if n != 1 else ''}{extra})"
 
 
@@ -49,7 +53,7 @@ def class_key(cell) -> str:
         return "does not assemble"
     if cell.label:
         return cell.label
-    return cell_summary(cell)
+    return cell_summary(cell, sampled=False)
 
 
 def cell_lines(cell, indent: str = "") -> List[str]:
@@ -74,7 +78,7 @@ def cell_json(cell) -> Optional[Dict]:
         return None
     comps = []
     for c in cell.components:
-        joints, slides = {}, {}
+        joints, slides, clipped = {}, {}, []
         for m in c.motions:
             if m.type == "R":
                 joints[m.joint] = ({"turns": True} if m.turns else
@@ -83,9 +87,13 @@ def cell_json(cell) -> Optional[Dict]:
             else:
                 slides[m.joint] = (None if m.range is None else
                                    [number(m.range[0]), number(m.range[1])])
+                if getattr(m, "clipped", False):
+                    clipped.append(m.joint)
         entry = {"joints": joints}
         if slides:
             entry["slides"] = slides
+        if clipped:
+            entry["clipped"] = clipped
         comps.append(entry)
     out = {"assembles": cell.assembles, "components": comps}
     if cell.label:
@@ -93,6 +101,11 @@ def cell_json(cell) -> Optional[Dict]:
     out["singular"] = cell.singular
     out["traced"] = cell.traced
     out["complete"] = cell.complete
+    sampling = getattr(cell, "sampling", None)
+    if sampling is not None:
+        out["sampling"] = {"method": sampling.method, "starts": sampling.starts,
+                           "samples": sampling.samples, "seed": sampling.seed,
+                           "box": number(sampling.box), "probes": sampling.probes}
     if cell.notes:
         out["notes"] = list(cell.notes)
     return out
@@ -118,7 +131,8 @@ def lines(atlas, path: Optional[str] = None) -> str:
            f"{len(atlas.walls)} wall(s), {len(atlas.cells)} cell(s) from {atlas.samples} "
            "sampled designs"]
     for k, w in enumerate(atlas.walls, 1):
-        out.append(f"  wall {k}: {w.text} = 0  ({w.condition})")
+        what = w.condition if w.kind == "factor" else f"a region boundary of {w.condition}"
+        out.append(f"  wall {k}: {w.text} = 0  ({what})")
     mine = atlas.design_cell
     for i, c in enumerate(atlas.cells):
         tag = "  <- the file's design" if i == mine else ""
@@ -171,7 +185,9 @@ def atlas_json(atlas, path: Optional[str] = None) -> Dict:
         "parameters": list(atlas.parameters),
         "over": list(atlas.over),
         "ranges": {k: [a, b] for k, (a, b) in atlas.ranges.items()},
-        "walls": [{"condition": w.condition, "factor": w.text} for w in atlas.walls],
+        "walls": [dict({"condition": w.condition, "factor": w.text},
+                       **({"kind": w.kind} if w.kind != "factor" else {}))
+                  for w in atlas.walls],
         "not_walls": [{"condition": cid, "reason": why} for cid, why in atlas.skipped],
         "samples": atlas.samples,
         "design": atlas.design,
