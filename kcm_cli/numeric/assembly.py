@@ -147,6 +147,20 @@ def solve_all(num: NumericKCM, delta: np.ndarray, fixed: Dict[int, float], start
     return sorted(sols, key=lambda u: tuple(np.round(u, 9)))
 
 
+def assembles(num: NumericKCM, delta: np.ndarray, starts: int = 24, seed: int = 0,
+              work: Optional[Work] = None) -> bool:
+    """Whether some configuration closes at δ: `solve_all`'s seeded starts, stopping at the
+    first one that converges (no refinement, no deduplication: only the yes/no)."""
+    free = np.ones(num.p, dtype=bool)
+    tol = solve_tolerance(num, delta)
+    for u0 in random_starts(num, delta, {}, starts, seed):
+        if work is not None and work.stop():
+            break
+        if solve_pose(num, u0, delta, free, tol=tol, work=work)[2]:
+            return True
+    return False
+
+
 def choose_inputs(num: NumericKCM, delta: np.ndarray, seed: int = 0, starts: int = 24,
                   work: Optional[Work] = None
                   ) -> Tuple[Dict[str, float], int, List[np.ndarray]]:

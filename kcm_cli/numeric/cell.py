@@ -243,14 +243,14 @@ def cell_of(num: NumericKCM, design: Optional[Dict] = None, n_values: int = 8,
     if why and 2 <= num.p - num.c <= MAX_SAMPLED_MU:
         return sampled_cell(num, delta, deadline=deadline, reader=reader)
     if why:
-        from kcm_cli.numeric.assembly import solve_all
+        from kcm_cli.numeric.assembly import assembles
 
-        sols = solve_all(num, delta, {}, starts=24, seed=0) if num.p else []
+        closes = assembles(num, delta, starts=24, seed=0) if num.p else False
         if num.p - num.c > MAX_SAMPLED_MU:
             why += (f"; C-spaces of dimension ≤ {MAX_SAMPLED_MU} are sampled, higher ones "
                     "are not (the sampler does not settle on them: the 3-RPR at 600 starts "
                     "gives 67 pieces of its at least 8 components)")
-        return Cell(mech.name, design_out, bool(sols), (), traced=False,
+        return Cell(mech.name, design_out, closes, (), traced=False,
                     notes=(f"the motion is not traced: {why}",))
     cs = trace_cspace(num, design, n_values=n_values, deadline=deadline)
     reader = reader or JointReader(num)
