@@ -96,7 +96,10 @@ def reporter(kind: str, fmt: str) -> Callable:
 
 def render(kind: str, fmt: str, *args, **kwargs):
     """The reporter's output: a dict (json), a str (latex) or a rich renderable (text)."""
-    return reporter(kind, fmt)(*args, **kwargs)
+    from kcm_cli.io.printing import shared
+
+    with shared():  # each expression printed once per document
+        return reporter(kind, fmt)(*args, **kwargs)
 
 
 def dumps(obj, width: int = 96) -> str:
@@ -172,4 +175,7 @@ def write(fmt: str, document, file=None) -> None:
 
 def emit(kind: str, fmt: str, *args, file=None, **kwargs) -> None:
     """Render `kind` in `fmt` and write it to `file` (stdout)."""
-    write(fmt, render(kind, fmt, *args, **kwargs), file=file)
+    from kcm_cli.io.printing import shared
+
+    with shared():
+        write(fmt, render(kind, fmt, *args, **kwargs), file=file)

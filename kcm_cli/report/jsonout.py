@@ -12,12 +12,14 @@ from typing import Dict, Iterable, List, Optional, Sequence
 
 import sympy
 
+from kcm_cli.io.printing import sstr as _sstr
+
 from kcm_cli.report import names as _names
 
 
 def expr(e) -> str:
     """One expression as a string that `sympify` reads back."""
-    return sympy.sstr(e) if isinstance(e, sympy.Basic) else str(e)
+    return _sstr(e)
 
 
 def number(x) -> Optional[float]:

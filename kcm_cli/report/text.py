@@ -17,6 +17,7 @@ from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 
+from kcm_cli.io.printing import sstr as _sstr
 from kcm_cli.report import names as _names
 from kcm_cli.report.jsonout import branch_relation
 
@@ -77,7 +78,7 @@ def T(s, style: Optional[str] = None) -> Text:
 
 
 def expr(e) -> str:
-    return sympy.sstr(e) if isinstance(e, sympy.Basic) else str(e)
+    return _sstr(e)
 
 
 def _num(x) -> str:

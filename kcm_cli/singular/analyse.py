@@ -17,6 +17,7 @@ import sympy
 from kcm_cli.deadline import Deadline, OutOfTime, as_deadline
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM, compile_kcm
+from kcm_cli.singular.chains import ChainCache
 from kcm_cli.singular.components import loop_condition, multi_condition
 from kcm_cli.singular.conditions import Analysis, Condition, SignedSum, Vanishes
 from kcm_cli.singular.corank2 import (Loaded, corank2_conditions, disjoint_pairs,
@@ -99,6 +100,7 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
     partial analysis keeps it); loaded loops also to `loops`, for corank 2."""
     skipped: List[str] = []
     overloaded: List[str] = []
+    cache = ChainCache()  # each chain's work, shared by the supports of this analysis
     for s in sups:
         walk = walk_loop(s, mech.base)
         budget.check("loop " + "-".join(walk.joints) if walk else "support " + "-".join(s.joints))
@@ -110,7 +112,7 @@ def _corank1(mech: Mechanism, kcm: KCM, sups: Sequence[Support], budget: Deadlin
             skipped.append("-".join(s.joints))
             continue
         if walk is None:
-            cond, _ = multi_condition(mech, kcm, s, budget)
+            cond, _ = multi_condition(mech, kcm, s, budget, cache)
             conditions.append(cond)
             if supports_of is not None:
                 supports_of[cond.id] = s

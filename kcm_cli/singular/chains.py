@@ -9,7 +9,7 @@ the general self-stress system F = 0, λᵀ JF = 0, |λ| = 1 (`raw_system`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Tuple
+from typing import Callable, Dict, Hashable, List, Optional, Sequence, Tuple, TypeVar
 
 import sympy
 
@@ -21,6 +21,30 @@ from kcm_cli.singular.conditions import (ForcesBalance, JointsHold, LinesMeet, P
 from kcm_cli.singular.factors import sign_family
 from kcm_cli.singular.statics import arms_along, is_centre
 from kcm_cli.singular.supports import Chain
+
+
+T = TypeVar("T")
+
+
+class ChainCache:
+    """Work on one chain (its strut, its end centres, its straightness equation after
+    `trig_normal`) shared by every support of ONE analysis that contains the chain: the
+    supports of a chain of m loops are O(m²) and each chain is in O(m) of them. Created by
+    `analyse` and passed down (never module state: a cache outlives no analysis). Keys are
+    the chains (frozen) and what else the value depends on (the pins placing a body);
+    values are pure functions of the key within one mechanism and pose."""
+
+    def __init__(self):
+        self._values: Dict[Hashable, object] = {}
+
+    def get(self, key: Hashable, make: Callable[[], T]) -> T:
+        """The value stored under `key`, made (and stored) on first use; nothing is stored
+        when `make` raises (e.g. out of time)."""
+        try:
+            return self._values[key]  # type: ignore[return-value]
+        except KeyError:
+            value = self._values[key] = make()
+            return value
 
 
 @dataclass(frozen=True)
@@ -65,6 +89,13 @@ def _strut(mech: Mechanism, c: Chain, frames: Frames) -> Optional[_Strut]:
                   StraightChain(c.joints, (first.name, last.name), SignedSum(tuple(lengths))))
 
 
+def _pin(c: Chain, j, frames: Frames) -> Tuple[sympy.Matrix, List[sympy.Expr]]:
+    """A pin's centre on the chain's first end, and its constraint equations."""
+    point = frames.place(c.ends[0], j.point_on(c.ends[0]))
+    other = frames.place(c.ends[1], j.point_on(c.ends[1]))
+    return point, [trig_normal(e) for e in point - other if trig_normal(e) != 0]
+
+
 def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose,
              pins: Sequence[Tuple[Chain, sympy.Matrix, Tuple[sympy.Symbol, sympy.Symbol]]] = ()):
     """Force and moment sums on every branching link under the struts' forces
@@ -91,11 +122,14 @@ def _balance(branch: Sequence[str], struts: Sequence[_Strut], mus, pose: Pose,
     return balance
 
 
-def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Optional[ChainSystem]:
+def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose,
+                 cache: Optional[ChainCache] = None) -> Optional[ChainSystem]:
     """The singular configurations of a support of several straight chains: each chain
     straight, and every branching link balanced by the chains' forces. None when a chain
-    ends in a P joint or carries no arm (the general system is used instead)."""
+    ends in a P joint or carries no arm (the general system is used instead). `cache`
+    shares each chain's strut between the supports of one analysis."""
     frames = Frames(mech, pose)
+    cache = cache or ChainCache()
     struts: List[_Strut] = []
     pins = []
     pin_eqs: List[sympy.Expr] = []
@@ -106,12 +140,11 @@ def chain_system(mech: Mechanism, chains: Sequence[Chain], pose: Pose) -> Option
             # A single R joint between two nodes: a pin, its force any through its centre;
             # its constraint equations hold.
             f = tuple(sympy.Symbol(f"f_{j.name}_{k}", real=True) for k in "xy")
-            point = frames.place(c.ends[0], j.point_on(c.ends[0]))
-            other = frames.place(c.ends[1], j.point_on(c.ends[1]))
+            point, held = cache.get(("pin", c), lambda: _pin(c, j, frames))
             pins.append((c, point, f))
-            pin_eqs += [trig_normal(e) for e in point - other if trig_normal(e) != 0]
+            pin_eqs += held
         else:
-            s = _strut(mech, c, frames)
+            s = cache.get(("strut", c), lambda: _strut(mech, c, frames))
             if s is None:
                 return None
             struts.append(s)

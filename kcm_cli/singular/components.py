@@ -13,7 +13,7 @@ import sympy
 
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.kcm import KCM
-from kcm_cli.singular.chains import chain_system, raw_system
+from kcm_cli.singular.chains import ChainCache, chain_system, raw_system
 from kcm_cli.singular.conditions import (Closes, Compact, Condition, EveryDesign, Implicit, Let,
                                          RestAssembles, System, Vanishes)
 from kcm_cli.singular.factors import design_factors, has_root, screen, tidy
@@ -210,12 +210,14 @@ def chain_reading(mech: Mechanism, chain) -> str:
         f"its force line perpendicular to {slides}"
 
 
-def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
+def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None,
+                    cache: Optional[ChainCache] = None):
     """A self-stress loading several loops at once (the 3-RPR's fourth component): the
-    chains' system when every chain is a strut, else the raw self-stress system."""
+    chains' system when every chain is a strut, else the raw self-stress system. `cache`
+    (one per analysis) shares each chain's work between the supports."""
     joints = joint_order(mech, support.joints)
     fib = fiber(mech, support.links, joints)
-    ef = explicit_form(mech, support.chains, deadline)
+    ef = explicit_form(mech, support.chains, deadline, cache)
     if ef is not None:
         # Distinct by construction (one per sign choice of the abbreviations): no tidy
         # (its key multiplies every factor out).
@@ -233,9 +235,9 @@ def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
                 "through it",
                 "the factors are the polynomial's sign choices of its abbreviations, "
                 "kept in that form (not multiplied out)")), None
-    cs = reduced_system(mech, support.chains, kcm.pose, deadline)
+    cs = reduced_system(mech, support.chains, kcm.pose, deadline, cache)
     if cs is None:
-        cs = chain_system(mech, support.chains, kcm.pose)
+        cs = chain_system(mech, support.chains, kcm.pose, cache)
     if cs is None:
         cs = raw_system(mech, kcm, joints, support.links)
     branch = support.branch_links(mech.base)

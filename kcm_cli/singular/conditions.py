@@ -50,18 +50,19 @@ from typing import Dict, Optional, Tuple, Union
 import sympy
 
 from kcm_cli.io.model import pose_names
+from kcm_cli.io.printing import sstr
 
 
 def _plus(e: sympy.Expr) -> str:
     """' + e' or ' - |e|' after another term; '' for 0."""
     if e == 0:
         return ""
-    s = sympy.sstr(e)
+    s = sstr(e)
     return f" - {s[1:]}" if s.startswith("-") else f" + {s}"
 
 
 def _term(e: sympy.Expr) -> str:
-    s = sympy.sstr(e)
+    s = sstr(e)
     return f"({s})" if isinstance(e, sympy.Add) else s
 
 
@@ -82,7 +83,7 @@ class SignedSum:
         return " ± ".join(_term(t) for t in self.terms) if self.terms else "0"
 
     def text(self) -> str:
-        return f"{self.lhs_text()} = {sympy.sstr(self.rhs)}"
+        return f"{self.lhs_text()} = {sstr(self.rhs)}"
 
 
 @dataclass(frozen=True)
@@ -92,7 +93,7 @@ class Vanishes:
     expr: sympy.Expr
 
     def text(self) -> str:
-        return f"{sympy.sstr(self.expr)} = 0"
+        return f"{sstr(self.expr)} = 0"
 
 
 @dataclass(frozen=True)
@@ -162,17 +163,17 @@ class Closes:
 
     def text(self) -> str:
         chain = "–".join(self.joints)
-        d = sympy.sstr(self.span)
+        d = sstr(self.span)
         if not self.arms:
             return f"the joint {chain} closes: {d} = 0"
         if len(self.arms) == 1:
-            return f"the link {chain} reaches: {d} = {sympy.sstr(self.arms[0])}"
+            return f"the link {chain} reaches: {d} = {sstr(self.arms[0])}"
         if len(self.arms) == 2:
-            a, b = (sympy.sstr(x) for x in self.arms)
+            a, b = (sstr(x) for x in self.arms)
             return f"the dyad {chain} can close: |{a} - {b}| <= {d} <= {a} + {b}"
-        sides = ", ".join([d] + [sympy.sstr(x) for x in self.arms])
+        sides = ", ".join([d] + [sstr(x) for x in self.arms])
         return (f"the chain {chain} can close: 2*max({sides}) <= "
-                f"{sympy.sstr(sympy.Add(self.span, *self.arms))}")
+                f"{sstr(sympy.Add(self.span, *self.arms))}")
 
 
 @dataclass(frozen=True)
@@ -245,9 +246,9 @@ class AngleRelation:
 
     def text(self) -> str:
         lhs = pose_names(self.link)[0]
-        n = f"n{self.index}*{sympy.sstr(self.period)}"
+        n = f"n{self.index}*{sstr(self.period)}"
         if self.other is None:  # an offset of 0 is not written ("theta = n3*pi")
-            return f"{lhs} = {n}" if self.offset == 0 else f"{lhs} = {sympy.sstr(self.offset)} + {n}"
+            return f"{lhs} = {n}" if self.offset == 0 else f"{lhs} = {sstr(self.offset)} + {n}"
         return f"{lhs} = {pose_names(self.other)[0]}{_plus(self.offset)} + {n}"
 
 
@@ -261,7 +262,7 @@ class SlideAtExtreme:
     expr: sympy.Expr
 
     def text(self) -> str:
-        return (f"{sympy.sstr(self.expr)} = 0   ({self.joint} at its extreme: "
+        return (f"{sstr(self.expr)} = 0   ({self.joint} at its extreme: "
                 f"{self.centres[0]} and {self.centres[1]} face each other across the slide)")
 
 

@@ -39,7 +39,7 @@ import sympy
 
 from kcm_cli.io.model import Mechanism
 from kcm_cli.kinematics.pose import Frames, cross, trig_normal
-from kcm_cli.singular.chains import ChainSystem
+from kcm_cli.singular.chains import ChainCache, ChainSystem
 from kcm_cli.singular.conditions import (LinesMeet, MomentsBalance, PoseRelation, SignedSum,
                                          StraightChain, ThroughPin)
 from kcm_cli.singular.factors import sign_family
@@ -93,28 +93,37 @@ def _xy(p) -> Tuple[sympy.Expr, sympy.Expr]:
     return (sympy.sympify(p[0]), sympy.sympify(p[1]))
 
 
-def framework(mech: Mechanism, chains: Sequence[Chain]) -> Optional[Tuple[List[Pin], List[Bar]]]:
+def framework(mech: Mechanism, chains: Sequence[Chain], cache: Optional[ChainCache] = None
+              ) -> Optional[Tuple[List[Pin], List[Bar]]]:
     """The support's pins and bars, or None when a chain is neither (a slide, no arm)."""
+    cache = cache or ChainCache()
     pins: List[Pin] = []
     bars: List[Bar] = []
     for c in chains:
-        x, y = c.ends
-        first, last = mech.joint(c.joints[0]), mech.joint(c.joints[-1])
-        if not is_centre(first) or not is_centre(last):
+        piece = cache.get(("piece", c), lambda: _piece(mech, c))
+        if piece is None:
             return None
-        if len(c.joints) == 1:
-            pins.append(Pin(first.name, x, _xy(first.point_on(x)), y, _xy(first.point_on(y))))
-            continue
-        arms = arms_along(mech, c, closed=False)
-        lengths = tuple(declared_order(mech, [a.length for a in arms if a.length != 0]))
-        if not lengths or any(a.parallel is not None and sympy.simplify(a.parallel) != 0
-                              for a in arms):
-            return None
-        length = SignedSum(lengths)
-        bars.append(Bar(x, _xy(first.point_on(x)), y, _xy(last.point_on(y)), length,
-                        StraightChain(c.joints, (first.name, last.name), length),
-                        (first.name, last.name)))
+        (pins if isinstance(piece, Pin) else bars).append(piece)
     return pins, bars
+
+
+def _piece(mech: Mechanism, c: Chain):
+    """One chain as a pin or a bar, or None (a slide at an end, no arm)."""
+    x, y = c.ends
+    first, last = mech.joint(c.joints[0]), mech.joint(c.joints[-1])
+    if not is_centre(first) or not is_centre(last):
+        return None
+    if len(c.joints) == 1:
+        return Pin(first.name, x, _xy(first.point_on(x)), y, _xy(first.point_on(y)))
+    arms = arms_along(mech, c, closed=False)
+    lengths = tuple(declared_order(mech, [a.length for a in arms if a.length != 0]))
+    if not lengths or any(a.parallel is not None and sympy.simplify(a.parallel) != 0
+                          for a in arms):
+        return None
+    length = SignedSum(lengths)
+    return Bar(x, _xy(first.point_on(x)), y, _xy(last.point_on(y)), length,
+               StraightChain(c.joints, (first.name, last.name), length),
+               (first.name, last.name))
 
 
 @dataclass(frozen=True)
@@ -278,11 +287,11 @@ def _vanishes_identically(e: sympy.Expr) -> bool:
     return True
 
 
-def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
-                  ) -> Optional[ExplicitForm]:
+def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None,
+                  cache: Optional[ChainCache] = None) -> Optional[ExplicitForm]:
     """The closed form of a support of pins and struts, by facts 1 and 2; None when they
     do not reduce it to one pinned body and two bars."""
-    fw = framework(mech, chains)
+    fw = framework(mech, chains, cache)
     if fw is None:
         return None
     pins, bars = fw
@@ -326,7 +335,21 @@ def explicit_form(mech: Mechanism, chains: Sequence[Chain], deadline=None
 # ------------------------------------------------------------ what stays implicit
 
 
-def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None):
+def _world(frames: Frames, pose, base: str, body: str, point, pin: Optional[Pin]
+           ) -> sympy.Matrix:
+    """`point` of `body` in the base's frame; when `pin` holds the body to the base, the
+    body's x, y are the pin's (A q + a = the pin's centre on the base)."""
+    subs = {}
+    if pin is not None:
+        spot = frames.rotate(body, pin.on(body))
+        bx, by = pin.on(base)
+        xs, ys = pose.xy(body)
+        subs = {xs: sympy.expand(bx - spot[0]), ys: sympy.expand(by - spot[1])}
+    return sympy.Matrix([sympy.expand(e.subs(subs)) for e in frames.place(body, point)])
+
+
+def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None,
+                   cache: Optional[ChainCache] = None):
     """The singular configurations of a support of pins and struts that `explicit_form`
     cannot close, as a system in the bodies' poses only (no force unknowns), after fact 1:
 
@@ -339,39 +362,49 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
       stands is `chains.chain_system`'s) or k bodies each pinned once to the reference body and k
       bars (the bars' moments about the pins: a k × k determinant).
 
-    A `chains.ChainSystem`, or None when the framework has another shape."""
+    A `chains.ChainSystem`, or None when the framework has another shape. `cache` shares
+    the work on each chain (its ends' world positions, its straightness equation) between
+    the supports of one analysis: it depends only on the chain and on the pins that place
+    its end bodies."""
 
-    fw = framework(mech, chains)
+    cache = cache or ChainCache()
+    fw = framework(mech, chains, cache)
     if fw is None:
         return None
     pins0, bars0 = fw
     frames = Frames(mech, pose)
     base = mech.base
-    # Bodies pinned to the base: their position follows from the pin.
-    place_subs = {}
+    # Bodies pinned to the base: their position follows from the pin (the last such pin).
+    placed = {}
     for p in pins0:
         if base in (p.a, p.b):
-            x = p.other(base)
-            spot = frames.rotate(x, p.on(x))
-            bx, by = p.on(base)
-            xs, ys = pose.xy(x)
-            place_subs[xs] = sympy.expand(bx - spot[0])
-            place_subs[ys] = sympy.expand(by - spot[1])
+            placed[p.other(base)] = p
+    fixed = {u for x in placed for u in pose.xy(x)}  # their x, y: not unknowns
 
     def world(body, point):
-        return sympy.Matrix([sympy.expand(e.subs(place_subs)) for e in frames.place(body, point)])
+        pin = placed.get(body)
+        return cache.get(("world", body, tuple(point), pin),
+                         lambda: _world(frames, pose, base, body, point, pin))
 
-    eqs: List[sympy.Expr] = []
-    for b in bars0:
+    def bar_equation(b):
         d = world(b.b, b.pb) - world(b.a, b.pa)
         d2 = trig_normal(d.dot(d))
         fam = sign_family(list(b.length.terms), deadline)
-        eqs.append(sympy.Mul(*[sympy.Add(d2, -sympy.expand(f ** 2)) for f in fam],
-                             evaluate=False) if len(fam) > 1 else sympy.expand(d2 - fam[0] ** 2))
+        return (sympy.Mul(*[sympy.Add(d2, -sympy.expand(f ** 2)) for f in fam], evaluate=False)
+                if len(fam) > 1 else sympy.expand(d2 - fam[0] ** 2))
+
+    def pin_equations(p):
+        return [e for e in (trig_normal(u) for u in world(p.a, p.pa) - world(p.b, p.pb))
+                if e != 0]
+
+    eqs: List[sympy.Expr] = []
+    for b in bars0:
+        eqs.append(cache.get(("bar", b, placed.get(b.a), placed.get(b.b)),
+                             lambda: bar_equation(b)))
     for p in pins0:
         if base not in (p.a, p.b):
-            eqs += [e for e in (trig_normal(u) for u in world(p.a, p.pa) - world(p.b, p.pb))
-                    if e != 0]
+            eqs += cache.get(("pin", p, placed.get(p.a), placed.get(p.b)),
+                             lambda: pin_equations(p))
     relations: List[PoseRelation] = []
     reference, pins, bars, steps = base, list(pins0), list(bars0), []
     while True:
@@ -446,11 +479,11 @@ def reduced_system(mech: Mechanism, chains: Sequence[Chain], pose, deadline=None
     else:
         return None
     unknowns = [u for l in dict.fromkeys(l for b in bars0 for l in (b.a, b.b))
-                if l != base for u in pose.of_link(l) if u not in place_subs]
+                if l != base for u in pose.of_link(l) if u not in fixed]
     for p in pins0:
         for l in (p.a, p.b):
             if l != base:
-                unknowns += [u for u in pose.of_link(l) if u not in place_subs and u not in unknowns]
+                unknowns += [u for u in pose.of_link(l) if u not in fixed and u not in unknowns]
     unknowns = sorted(dict.fromkeys(unknowns), key=lambda u: pose.symbols.index(u))
     reason = ("; ".join(steps + [shape]) if steps else shape) + \
         f": left implicit, {len(eqs)} equations in {len(unknowns)} unknowns (the poses only)"
