@@ -60,11 +60,19 @@ def screen(factors: Sequence[sympy.Expr]) -> Tuple[List[sympy.Expr], List[Tuple[
     """Split factors into those that can vanish and those the declared assumptions rule out
     (`positive: true` makes l1 = 0 and d0 + l1 + l2 + d3 = 0 impossible)."""
     kept, dropped = [], []
+    known: dict = {}  # the sign of each term, asked once (sign choices share their terms)
     for f in factors:
         if isinstance(f, sympy.Add) and len(f.args) > 2 and not f.is_number:
             # A sum is ruled out when all its terms have one known sign; asking each term
             # is far cheaper than the assumption system on the whole sum (2^(n-1) factors).
-            signs = {_sign(t) for t in f.args}
+            # Once both signs are seen the sum is kept whatever the other terms are.
+            signs = set()
+            for t in f.args:
+                if t not in known:
+                    known[t] = _sign(t)
+                signs.add(known[t])
+                if 1 in signs and -1 in signs:
+                    break
             if signs == {1}:
                 dropped.append((f, "positive by the declared assumptions"))
                 continue
