@@ -144,3 +144,42 @@ def test_expand_is_accepted_and_changes_nothing_without_roots(capsys, tmp_path):
     """On a loop without square-root arms `--expand` gives the same factors."""
     text = generate.bent_6r(0)
     assert _kcm_json(capsys, tmp_path, text, "--expand") == _kcm_json(capsys, tmp_path, text)
+
+
+def test_chain_work_is_shared_between_supports_and_changes_nothing():
+    """Issue 9 item 6 (share work between supports): with one `ChainCache` for all supports
+    of a chain of four loops, every multi-loop condition equals the one built with a fresh
+    cache per support, and each chain's piece is made once (not once per support)."""
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.singular.chains import ChainCache
+    from kcm_cli.singular.components import multi_condition
+    from kcm_cli.singular.supports import search_supports, walk_loop
+
+    mech = load_mechanism_text(chained_fourbars(4))
+    kcm = compile_kcm(mech)
+    multi = [s for s in search_supports(mech).candidates if walk_loop(s, mech.base) is None]
+    assert len(multi) >= 3
+    shared = ChainCache()
+    for s in multi:
+        alone, _ = multi_condition(mech, kcm, s, None, ChainCache())
+        together, _ = multi_condition(mech, kcm, s, None, shared)
+        assert together == alone
+    pieces = [k for k in shared._values if k[0] == "piece"]
+    chains = {c for s in multi for c in s.chains}
+    assert len(pieces) == len(chains) < sum(len(s.chains) for s in multi)
+    worlds = [k for k in shared._values if k[0] == "world"]
+    assert worlds, "the chains' world points were not cached"
+
+
+def test_chain_cache_does_not_store_a_failed_value():
+    from kcm_cli.singular.chains import ChainCache
+
+    cache = ChainCache()
+
+    def boom():
+        raise RuntimeError("out of time")
+
+    with pytest.raises(RuntimeError):
+        cache.get("k", boom)
+    assert cache.get("k", lambda: 1) == 1
+    assert cache.get("k", lambda: 2) == 1
