@@ -18,8 +18,9 @@ confined to where every `positive: true` parameter keeps at least 5 % of its val
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -154,13 +155,32 @@ def search(kcm: KCM, lines: int = 2, starts: int = 12, seed: int = 0,
 
 
 def relative_value(expr, values: Dict) -> float:
-    """|e(δ)| over the sum of the |terms| of e at δ (a scale for 'vanishes')."""
+    """|e(δ)| over the sum of the |terms| of e at δ (a scale for 'vanishes'); a product
+    by its factor nearest to vanishing (not multiplied out)."""
+    import sympy
+
+    if isinstance(expr, sympy.Mul) or (isinstance(expr, sympy.Pow) and expr.exp.is_Integer
+                                       and expr.exp > 0):
+        parts = [a.base if isinstance(a, sympy.Pow) and a.exp.is_Integer else a
+                 for a in sympy.Mul.make_args(expr) if not a.is_number]
+        return min((relative_value(a, values) for a in parts), default=1.0)
+    syms, terms = _terms_fn(expr)
+    with np.errstate(all="ignore"):
+        v = np.asarray(terms(*[complex(values[s]) for s in syms]), complex).ravel()
+    if not np.all(np.isfinite(v)):
+        return np.inf
+    return float(abs(np.sum(v)) / max(float(np.sum(np.abs(v))), 1e-300))
+
+
+@functools.lru_cache(maxsize=None)
+def _terms_fn(expr):
+    """The expanded expression's terms as one numeric function of its symbols (complex
+    arithmetic: a square root of a negative number stays finite)."""
     import sympy
 
     e = sympy.expand(expr)
-    num = complex(e.evalf(30, subs=values))
-    scale = sum(abs(complex(term.evalf(30, subs=values))) for term in sympy.Add.make_args(e))
-    return abs(num) / max(scale, 1e-300)
+    syms = tuple(sorted(e.free_symbols, key=lambda s: s.name))
+    return syms, sympy.lambdify(syms, list(sympy.Add.make_args(e)), modules="numpy")
 
 
 def system_residual(equations: Sequence, unknowns: Sequence, values: Dict,
@@ -168,31 +188,28 @@ def system_residual(equations: Sequence, unknowns: Sequence, values: Dict,
     """The smallest max |equation| (relative to each equation's terms) over solves of an
     implicit `system` for its unknowns at the design `values`, the first solve starting
     from `guess` (the found configuration and self-stress), the others from random starts."""
-    import sympy
-
-    eqs = [sympy.expand(sympy.sympify(e).xreplace(values)) for e in equations]
     unknowns = list(unknowns)
+    params = tuple(sorted(values, key=lambda s: s.name))
+    f, terms, n_eqs = _compiled_system(tuple(equations), tuple(unknowns), params)
+    p = [float(values[s]) for s in params]
     if not unknowns:
-        return max((abs(complex(e.evalf())) for e in eqs), default=0.0)
-    f = sympy.lambdify([unknowns], eqs, modules="numpy")
-    terms = [sympy.lambdify([unknowns], [abs(t) for t in sympy.Add.make_args(e)], "numpy")
-             for e in eqs]
+        return float(np.max(np.abs(f([], p))), initial=0.0)
 
     def rel(x):
-        vals = np.asarray(f(x), dtype=float)
-        scales = np.array([max(float(np.sum(np.abs(np.asarray(tf(x), float)))), 1e-12)
-                           for tf in terms])
+        vals = np.asarray(f(x, p), dtype=float)
+        scales = np.maximum([float(np.sum(np.abs(np.asarray(tf(x, p), float))))
+                             for tf in terms], 1e-12)
         return float(np.max(np.abs(vals) / scales)) if len(vals) else 0.0
 
     def fun(x):
-        return np.asarray(f(x), dtype=float).ravel()
+        return np.asarray(f(x, p), dtype=float).ravel()
 
     starts = [np.array([guess.get(u.name, 0.0) for u in unknowns])]
     starts += [rng.normal(size=len(unknowns)) for _ in range(tries - 1)]
     best = np.inf
     for x0 in starts:
         try:
-            sol = least_squares(fun, x0, method="trf" if len(eqs) < len(unknowns) else "lm",
+            sol = least_squares(fun, x0, method="trf" if n_eqs < len(unknowns) else "lm",
                                 xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
         except (ValueError, np.linalg.LinAlgError):
             continue
@@ -202,24 +219,154 @@ def system_residual(equations: Sequence, unknowns: Sequence, values: Dict,
     return best
 
 
+@functools.lru_cache(maxsize=64)
+def _compiled_system(equations, unknowns, params):
+    """An implicit system's equations and each one's |terms| (expanded in the unknowns and
+    the design parameters) as numeric functions of (unknowns, parameters): compiled once
+    per system, evaluated at every design."""
+    import sympy
+
+    eqs = [sympy.expand(sympy.sympify(e)) for e in equations]
+    eqs = [e for e in eqs if e != 0]
+    f = sympy.lambdify([list(unknowns), list(params)], eqs, modules="numpy")
+    terms = [sympy.lambdify([list(unknowns), list(params)],
+                            [sympy.Abs(t) for t in sympy.Add.make_args(e)], "numpy")
+             for e in eqs]
+    return f, terms, len(eqs)
+
+
 # Distance of a found singular design from a reported condition (the cross-checks' rule).
 FACTOR_TOL = 1e-6
 SYSTEM_TOL = 1e-8
 
 
 def on_condition(cond, kcm, mech, found, rng) -> float:
-    """How far the found design is from `cond` (≤ tolerance: on it)."""
+    """How far the found design is from `cond` (≤ `FACTOR_TOL`: on it, and inside one of
+    the vanishing factor's regions when it has any); `locate` also says why not."""
+    return locate(cond, kcm, mech, found, rng)[0]
+
+
+def locate(cond, kcm, mech, found, rng) -> Tuple[float, str]:
+    """(distance, why not): the found design against `cond`.
+
+    - factors: the smallest relative value of a factor that vanishes there *and* whose
+      regions (when it has any) hold there (`region_verdict`); a vanishing factor outside
+      every region of its branch does not count (the distance is then inf, and `why` says
+      which region failed);
+    - all of `all_of`; an implicit `system` solved for its unknowns from the found
+      configuration and self-stress;
+    - any other kind: the condition's own numeric evaluation (`numeric_value`), when kcm
+      has one; inf (with the reason) when it has none.
+    """
     values = {p.symbol: found.design[p.name] for p in mech.parameters}
     if cond.all_of:
-        return max(relative_value(e, values) for e in cond.all_of)
+        return max(relative_value(e, values) for e in cond.all_of), ""
     if cond.factors:
-        return min(relative_value(f, values) for f in cond.factors)
+        nearest, why = np.inf, ""
+        for f in cond.factors:
+            v = relative_value(f, values)
+            if v > FACTOR_TOL:
+                nearest = min(nearest, v)
+                continue
+            ok, reason = region_verdict(cond, mech, found.design, f, guess=found.pose)
+            if ok:
+                return v, ""
+            why = (f"{f} = 0 there ({v:.1e}) but "
+                   + ("outside every region of it" if ok is False else
+                      "its region is undecided") + f": {reason}")
+        return (np.inf, why) if why else (nearest, "")
     if cond.system is not None:
         guess = dict(found.pose)
         guess.update({f"lambda_{jn}_{k}": float(v) for (jn, k), v in zip(kcm.rows, found.lam)})
         r = system_residual(cond.system.equations, cond.system.unknowns, values,
                                        guess, rng)
-        return r * FACTOR_TOL / SYSTEM_TOL  # on the factor scale
+        return r * FACTOR_TOL / SYSTEM_TOL, ""  # on the factor scale
     if cond.compact == "every design":
-        return 0.0
-    return np.inf
+        return 0.0, ""
+    v = numeric_value(cond, mech, found.design)
+    if v is None:
+        return np.inf, f"{cond.id}: a condition kind without a numeric evaluation"
+    return v, ""
+
+
+# Numeric evaluations of condition kinds that are neither factors, all_of nor a system
+# (kcm's own: e.g. a platform's double root, `numeric.platform_check.double_root_value`):
+# (module, function); the function takes (cond, mech, δ) and returns a distance-like value
+# (0 on the condition) or None when the condition is not of its kind.
+EVALUATORS = (("kcm_cli.numeric.platform_check", "double_root_value"),)
+
+
+def numeric_value(cond, mech, design: Dict[str, float]) -> Optional[float]:
+    """The condition's value by kcm's own numeric evaluation of its kind (None: no
+    evaluator knows it)."""
+    import importlib
+
+    delta = np.array([design[p.name] for p in mech.parameters], float)
+    for module, name in EVALUATORS:
+        try:
+            fn = getattr(importlib.import_module(module), name)
+        except (ImportError, AttributeError):
+            continue
+        v = fn(cond, mech, delta)
+        if v is not None:
+            return float(v)
+    return None
+
+
+# ------------------------------------------------------------- inside a factor's region
+
+
+def _same_up_to_sign(a, b) -> bool:
+    import sympy
+
+    return sympy.expand(a - b) == 0 or sympy.expand(a + b) == 0
+
+
+def regions_of(cond, factor) -> list:
+    """The condition's regions that belong to `factor` (their factor ±it)."""
+    return [r for r in cond.regions if r.factor is not None and _same_up_to_sign(r.factor, factor)]
+
+
+def region_verdict(cond, mech, design: Dict[str, float], factor,
+                   guess: Optional[Dict[str, float]] = None) -> Tuple[Optional[bool], str]:
+    """Whether the design (on `factor`) is inside one of the factor's regions: True (or
+    the factor has none), False with the reason, None when an implicit part was not
+    solved. Decided by kcm's numeric region test (`numeric.check_region`) on the regions
+    whose branch vanishes at the design (all of the factor's when none seems to); an
+    implicit part left undecided there is solved once more from `guess` (a configuration
+    found at the design)."""
+    from kcm_cli.io.model import pose_names
+    from kcm_cli.numeric.check_region import RegionNum, SystemPart
+    from kcm_cli.numeric.distance import Space
+    from kcm_cli.numeric.work import Work
+
+    regs = regions_of(cond, factor)
+    if not regs:
+        return True, ""
+    values = {p.symbol: design[p.name] for p in mech.parameters}
+    near = [r for r in regs if relative_value(r.branch, values) <= FACTOR_TOL]
+    x = np.array([design[p.name] for p in mech.parameters], float)
+    space = Space(mech, x)
+    by_name = {p.name: p.symbol for p in mech.parameters}
+    names = [n for link in mech.mobile_links for n in pose_names(link)]
+    whys, undecided = [], False
+    for r in near or regs:
+        num = RegionNum(r, space, by_name, names)
+        ok, why = num.decide(x, Work())
+        if ok is None and guess is not None:
+            parts = [p for p in num.parts if isinstance(p, SystemPart)]
+            rng = np.random.default_rng(0)
+            if all(system_residual(p.part.equations, p.part.unknowns, values, guess, rng)
+                   <= SYSTEM_TOL for p in parts):
+                ok = all(q.decide(x)[0] for q in num.explicit()) or None
+        if ok:
+            return True, ""
+        undecided = undecided or ok is None
+        whys.append(f"[{r.text()}] {why}")
+    return (None if undecided else False), "; ".join(whys[:3])
+
+
+def vanishing_factors(cond, mech, design: Dict[str, float], tol: float = FACTOR_TOL) -> list:
+    """The condition's factors that vanish at the design (relative value ≤ tol)."""
+    values = {p.symbol: design[p.name] for p in mech.parameters}
+    return [f for f in cond.factors if relative_value(f, values) <= tol]
