@@ -19,8 +19,11 @@ from paths import LITERATURE
 NAMES = ["watt1", "watt2", "stephenson1", "stephenson2", "stephenson3", "3rrr_general",
          "3rpr_general", "3prr", "3prp"]
 FILES = [LITERATURE / f"{n}.yaml" for n in NAMES]
-# Cases that take more than ~10 s each (measured, see the note): slow-marked.
-SLOW: set = set()
+# Cases over 10 s each on the shared 2-core machine (issue-9-crosscheck note): slow-marked.
+# Most of it is the module fixture (kcm's analysis + witnesses, 10-17 s for these three
+# files), paid by whichever of the file's two tests runs first, so both are marked.
+SLOW = {(kind, name) for kind in ("missed", "witness")
+        for name in ("watt1", "3rrr_general", "3rpr_general")} | {("missed", "3prp")}
 # Cases with a known kcm defect or search limit: a non-strict xfail each, with the reason.
 KNOWN_OPEN: dict = {}
 LINES, STARTS, SEED = 3, 8, 2024
@@ -61,3 +64,65 @@ def test_every_corank1_condition_has_a_witness_inside_its_region(path, analysed)
     mech, kcm, analysis = analysed(path)
     problems = crosscheck.witness_problems(path.stem, mech, kcm, analysis)
     assert not problems, "\n".join(problems)
+
+
+def test_a_design_on_a_factor_outside_its_region_is_not_on_the_condition(analysed):
+    """The inside-region rule can fail: Watt I at generate.WATT1_REST_CANNOT_CLOSE (typed
+    from the geometry, not from kcm: g + l1 = b + c, and the dyad J4–J5–J6 cannot reach at
+    the only flattened configuration) is on the loop-1 factor but outside its region, so a
+    singular design claimed there would be missed by `locate`; the loop's own witness
+    (solved on F alone) is inside."""
+    import sys
+
+    import numpy as np
+
+    import linesearch
+
+    sys.path.insert(0, str(LITERATURE))
+    import generate
+
+    mech, kcm, analysis = analysed(LITERATURE / "watt1.yaml")
+    cond = next(c for c in analysis.conditions if c.id == "loop-J0-J1-J2-J3")
+    design = {p.name: float(p.value) for p in mech.parameters}
+    design.update(generate.WATT1_REST_CANNOT_CLOSE)
+    on = linesearch.vanishing_factors(cond, mech, design)
+    assert len(on) == 1, on
+    ok, why = linesearch.region_verdict(cond, mech, design, on[0])
+    assert ok is False and "cannot close" in why, why
+    fake = linesearch.Singular(0.0, design, {n: 0.0 for n in kcm.pose.names},
+                               np.zeros(kcm.c), 0.0, 0.0)
+    d, why = linesearch.locate(cond, kcm, mech, fake, np.random.default_rng(0))
+    assert d > linesearch.FACTOR_TOL and "outside every region" in why, (d, why)
+    w = cond.witness
+    assert linesearch.region_verdict(cond, mech, w.design,
+                                     linesearch.vanishing_factors(cond, mech, w.design)[0])[0]
+
+
+def evaluate_for_test(cond, mech, delta):
+    """A stand-in numeric evaluator (module-level so that `linesearch.numeric_value` can
+    import it by name): 0.5 for the condition it is given, None for others."""
+    return 0.5 if cond.id == "kind-unknown" else None
+
+
+def test_a_condition_kind_without_equations_is_decided_by_a_numeric_evaluator(analysed,
+                                                                              monkeypatch):
+    """A condition that is neither factors, all_of nor a system (e.g. a platform's double
+    root) is decided by kcm's own numeric evaluation of its kind when one is registered
+    (`linesearch.EVALUATORS`), and is never silently 'on' when none is."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    import linesearch
+
+    mech, kcm, analysis = analysed(LITERATURE / "watt2.yaml")
+    cond = replace(analysis.conditions[0], id="kind-unknown", factors=(), all_of=None,
+                   system=None, regions=())
+    found = linesearch.Singular(0.0, {p.name: float(p.value) for p in mech.parameters},
+                                {}, np.zeros(kcm.c), 0.0, 0.0)
+    monkeypatch.setattr(linesearch, "EVALUATORS", (("no_such_module_here", "f"),))
+    d, why = linesearch.locate(cond, kcm, mech, found, np.random.default_rng(0))
+    assert d == np.inf and "without a numeric evaluation" in why
+    monkeypatch.setattr(linesearch, "EVALUATORS",
+                        (("no_such_module_here", "f"), (__name__, "evaluate_for_test")))
+    assert linesearch.locate(cond, kcm, mech, found, np.random.default_rng(0)) == (0.5, "")
