@@ -66,7 +66,7 @@ def test_every_corank1_condition_has_a_witness_inside_its_region(path, analysed)
     assert not problems, "\n".join(problems)
 
 
-def test_a_design_on_a_factor_outside_its_region_is_not_on_the_condition(analysed):
+def test_a_design_on_a_factor_outside_its_region_is_not_on_the_condition():
     """The inside-region rule can fail: Watt I at generate.WATT1_REST_CANNOT_CLOSE (typed
     from the geometry, not from kcm: g + l1 = b + c, and the dyad J4–J5–J6 cannot reach at
     the only flattened configuration) is on the loop-1 factor but outside its region, so a
@@ -81,8 +81,15 @@ def test_a_design_on_a_factor_outside_its_region_is_not_on_the_condition(analyse
     sys.path.insert(0, str(LITERATURE))
     import generate
 
-    mech, kcm, analysis = analysed(LITERATURE / "watt1.yaml")
-    cond = next(c for c in analysis.conditions if c.id == "loop-J0-J1-J2-J3")
+    from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.numeric.lambdified import NumericKCM
+    from kcm_cli.numeric.witness import witness_for
+    from kcm_cli.singular.analyse import analyse
+
+    mech = load_mechanism(LITERATURE / "watt1.yaml")  # not the module fixture: no witnesses
+    kcm = compile_kcm(mech)  # for every condition (slow for this file)
+    cond = next(c for c in analyse(mech).conditions if c.id == "loop-J0-J1-J2-J3")
     design = {p.name: float(p.value) for p in mech.parameters}
     design.update(generate.WATT1_REST_CANNOT_CLOSE)
     on = linesearch.vanishing_factors(cond, mech, design)
@@ -93,7 +100,8 @@ def test_a_design_on_a_factor_outside_its_region_is_not_on_the_condition(analyse
                                np.zeros(kcm.c), 0.0, 0.0)
     d, why = linesearch.locate(cond, kcm, mech, fake, np.random.default_rng(0))
     assert d > linesearch.FACTOR_TOL and "outside every region" in why, (d, why)
-    w = cond.witness
+    w, _ = witness_for(cond, mech, kcm, NumericKCM(kcm))
+    assert w.found
     assert linesearch.region_verdict(cond, mech, w.design,
                                      linesearch.vanishing_factors(cond, mech, w.design)[0])[0]
 
