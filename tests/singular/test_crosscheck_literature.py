@@ -112,8 +112,7 @@ def evaluate_for_test(cond, mech, delta):
     return 0.5 if cond.id == "kind-unknown" else None
 
 
-def test_a_condition_kind_without_equations_is_decided_by_a_numeric_evaluator(analysed,
-                                                                              monkeypatch):
+def test_a_condition_kind_without_equations_is_decided_by_a_numeric_evaluator(monkeypatch):
     """A condition that is neither factors, all_of nor a system (e.g. a platform's double
     root) is decided by kcm's own numeric evaluation of its kind when one is registered
     (`linesearch.EVALUATORS`), and is never silently 'on' when none is."""
@@ -123,8 +122,13 @@ def test_a_condition_kind_without_equations_is_decided_by_a_numeric_evaluator(an
 
     import linesearch
 
-    mech, kcm, analysis = analysed(LITERATURE / "watt2.yaml")
-    cond = replace(analysis.conditions[0], id="kind-unknown", factors=(), all_of=None,
+    from kcm_cli.io.loader import load_mechanism
+    from kcm_cli.kinematics.kcm import compile_kcm
+    from kcm_cli.singular.analyse import analyse
+
+    mech = load_mechanism(LITERATURE / "watt2.yaml")
+    kcm = compile_kcm(mech)
+    cond = replace(analyse(mech).conditions[0], id="kind-unknown", factors=(), all_of=None,
                    system=None, regions=())
     found = linesearch.Singular(0.0, {p.name: float(p.value) for p in mech.parameters},
                                 {}, np.zeros(kcm.c), 0.0, 0.0)
