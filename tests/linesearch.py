@@ -283,7 +283,7 @@ def locate(cond, kcm, mech, found, rng) -> Tuple[float, str]:
         return r * FACTOR_TOL / SYSTEM_TOL, ""  # on the factor scale
     if cond.compact == "every design":
         return 0.0, ""
-    v = numeric_value(cond, mech, found.design)
+    v = numeric_value(cond, mech, found.design, rng)
     if v is None:
         return np.inf, f"{cond.id}: a condition kind without a numeric evaluation"
     return v, ""
@@ -291,25 +291,36 @@ def locate(cond, kcm, mech, found, rng) -> Tuple[float, str]:
 
 # Numeric evaluations of condition kinds that are neither factors, all_of nor a system
 # (kcm's own: e.g. a platform's double root, `numeric.platform_check.double_root_value`):
-# (module, function); the function takes (cond, mech, δ) and returns a distance-like value
-# (0 on the condition) or None when the condition is not of its kind.
+# (module, function); the function takes (cond, mech, δ) and returns a value that is 0 on
+# the condition, or None when the condition is not of its kind.
 EVALUATORS = (("kcm_cli.numeric.platform_check", "double_root_value"),)
 
 
-def numeric_value(cond, mech, design: Dict[str, float]) -> Optional[float]:
-    """The condition's value by kcm's own numeric evaluation of its kind (None: no
-    evaluator knows it)."""
+def numeric_value(cond, mech, design: Dict[str, float], rng=None,
+                  step: float = 1e-3) -> Optional[float]:
+    """The condition's distance by kcm's own numeric evaluation of its kind (None: no
+    evaluator knows it), on the factors' scale: its value at the design over the median of
+    its values at designs moved by `step` (relative, random directions), times `step`
+    (an evaluator's value need not be relative: a platform's critical values are small
+    everywhere; the rule of q-plat's `double_root_distance`, for any evaluator)."""
     import importlib
 
-    delta = np.array([design[p.name] for p in mech.parameters], float)
+    rng = rng if rng is not None else np.random.default_rng(0)
+    x = np.array([design[p.name] for p in mech.parameters], float)
     for module, name in EVALUATORS:
         try:
             fn = getattr(importlib.import_module(module), name)
         except (ImportError, AttributeError):
             continue
-        v = fn(cond, mech, delta)
-        if v is not None:
-            return float(v)
+        v = fn(cond, mech, x)
+        if v is None:
+            continue
+        moved = [fn(cond, mech, x * (1 + step * rng.standard_normal(len(x))))
+                 for _ in range(5)]
+        ref = float(np.median([m for m in moved if m is not None] or [np.inf]))
+        if not np.isfinite(ref):
+            return np.inf
+        return step * float(v) / ref if ref > 0 else (0.0 if v == 0 else np.inf)
     return None
 
 

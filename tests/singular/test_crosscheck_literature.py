@@ -108,8 +108,11 @@ def test_a_design_on_a_factor_outside_its_region_is_not_on_the_condition():
 
 def evaluate_for_test(cond, mech, delta):
     """A stand-in numeric evaluator (module-level so that `linesearch.numeric_value` can
-    import it by name): 0.5 for the condition it is given, None for others."""
-    return 0.5 if cond.id == "kind-unknown" else None
+    import it by name): |l1 - 2 l2| (0 on the condition), None for other conditions."""
+    if cond.id != "kind-unknown":
+        return None
+    names = [p.name for p in mech.parameters]
+    return abs(delta[names.index("l1")] - 2 * delta[names.index("l2")])
 
 
 def test_a_condition_kind_without_equations_is_decided_by_a_numeric_evaluator(monkeypatch):
@@ -137,4 +140,9 @@ def test_a_condition_kind_without_equations_is_decided_by_a_numeric_evaluator(mo
     assert d == np.inf and "without a numeric evaluation" in why
     monkeypatch.setattr(linesearch, "EVALUATORS",
                         (("no_such_module_here", "f"), (__name__, "evaluate_for_test")))
-    assert linesearch.locate(cond, kcm, mech, found, np.random.default_rng(0)) == (0.5, "")
+    d, why = linesearch.locate(cond, kcm, mech, found, np.random.default_rng(0))
+    assert d > linesearch.FACTOR_TOL and why == ""  # the file's design is off it
+    on = dict(found.design, l1=2 * found.design["l2"])
+    d, why = linesearch.locate(cond, kcm, mech, replace(found, design=on),
+                               np.random.default_rng(0))
+    assert d <= linesearch.FACTOR_TOL and why == "", d
