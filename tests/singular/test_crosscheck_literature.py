@@ -21,7 +21,8 @@ NAMES = ["watt1", "watt2", "stephenson1", "stephenson2", "stephenson3", "3rrr_ge
 FILES = [LITERATURE / f"{n}.yaml" for n in NAMES]
 # Cases over 10 s each on the shared 2-core machine (issue-9-crosscheck note): slow-marked.
 # Most of it is the module fixture (kcm's analysis + witnesses, 10-17 s for these files;
-# 3prr 9 s here, 22 s after the platforms' DoubleRoot merge), paid by whichever of the file's two tests runs first, so both are marked.
+# 3prr 9 s here, 22 s after the platforms' DoubleRoot merge), paid by whichever of the
+# file's two tests runs first, so both are marked.
 SLOW = {(kind, name) for kind in ("missed", "witness")
         for name in ("watt1", "3rrr_general", "3rpr_general", "3prr")} | {("missed", "3prp")}
 # Cases with a known kcm defect or search limit: a non-strict xfail each, with the reason.
