@@ -1,9 +1,14 @@
 """An independent numerical search for singular designs along lines in design space.
 
-Test helper for the completeness cross-check (tests/singular/test_crosscheck.py). Written
-from scratch on purpose: it uses only the compiled KCM (`kcm_cli.kinematics.kcm.compile_kcm`)
-and its numeric form (`kcm_cli.numeric.lambdified.NumericKCM`), nothing of
-`kcm_cli/singular/` or `numeric/witness.py`, so that it cannot share their mistakes.
+Test helper for the completeness cross-check (tests/crosscheck.py, used by
+tests/singular/test_crosscheck*.py). The search (`Line`, `search`) is written from scratch
+on purpose: it uses only the compiled KCM (`kcm_cli.kinematics.kcm.compile_kcm`) and its
+numeric form (`kcm_cli.numeric.lambdified.NumericKCM`), nothing of `kcm_cli/singular/` or
+`numeric/witness.py`, so that the designs it finds cannot share their mistakes. Only the
+second part (`locate`, "is it on a condition?") reads kcm's results — the conditions being
+checked — and decides a factor's regions with kcm's numeric region test
+(`numeric.check_region`), and a condition kind without equations with kcm's own numeric
+evaluation of it (`EVALUATORS`).
 
 Along the line δ(t) = δ0 + t·v it solves, for (u, t, λ),
 
