@@ -246,23 +246,6 @@ FACTOR_TOL = 1e-6
 SYSTEM_TOL = 1e-8
 
 
-def double_root_distance(cond, mech, design: Dict, rng, step: float = 1e-3):
-    """For a `DoubleRoot` condition (None otherwise): its value at `design` over the
-    median of its values at designs moved by `step` (relative, random directions), times
-    `step` — a relative distance to the condition (≈ 1e-14 on it; off it, the relative
-    distance up to about `step`), on the factors' scale: the critical values themselves are
-    normalised by P's coefficients, so they are small everywhere and cannot be compared
-    with a tolerance."""
-    x = np.array([design[p.name] for p in mech.parameters], float)
-    v = double_root_value(cond, mech, x)
-    if v is None:
-        return None
-    moved = [double_root_value(cond, mech, x * (1 + step * rng.standard_normal(len(x))))
-             for _ in range(5)]
-    ref = float(np.median(moved))
-    return step * v / ref if ref > 0 else (0.0 if v == 0 else np.inf)
-
-
 def on_condition(cond, kcm, mech, found, rng) -> float:
     """How far the found design is from `cond` (≤ `FACTOR_TOL`: on it, and inside one of
     the vanishing factor's regions when it has any); `locate` also says why not."""
@@ -282,9 +265,6 @@ def locate(cond, kcm, mech, found, rng) -> Tuple[float, str]:
       has one; inf (with the reason) when it has none.
     """
     values = {p.symbol: found.design[p.name] for p in mech.parameters}
-    double = double_root_distance(cond, mech, found.design, rng)
-    if double is not None:  # P(t) with a double real root: its nearest critical value
-        return double
     if cond.all_of:
         return max(relative_value(e, values) for e in cond.all_of), ""
     if cond.factors:
@@ -317,9 +297,9 @@ def locate(cond, kcm, mech, found, rng) -> Tuple[float, str]:
 
 # Numeric evaluations of condition kinds that are neither factors, all_of nor a system
 # (kcm's own: e.g. a platform's double root, `numeric.platform_check.double_root_value`):
-# (module, function); the function takes (cond, mech, δ) and returns a value that is 0 on
+# each takes (cond, mech, δ) and returns a value that is 0 on
 # the condition, or None when the condition is not of its kind.
-EVALUATORS = (("kcm_cli.numeric.platform_check", "double_root_value"),)
+EVALUATORS = (double_root_value,)
 
 
 def numeric_value(cond, mech, design: Dict[str, float], rng=None,
@@ -328,16 +308,10 @@ def numeric_value(cond, mech, design: Dict[str, float], rng=None,
     evaluator knows it), on the factors' scale: its value at the design over the median of
     its values at designs moved by `step` (relative, random directions), times `step`
     (an evaluator's value need not be relative: a platform's critical values are small
-    everywhere; the rule of q-plat's `double_root_distance`, for any evaluator)."""
-    import importlib
-
+    everywhere)."""
     rng = rng if rng is not None else np.random.default_rng(0)
     x = np.array([design[p.name] for p in mech.parameters], float)
-    for module, name in EVALUATORS:
-        try:
-            fn = getattr(importlib.import_module(module), name)
-        except (ImportError, AttributeError):
-            continue
+    for fn in EVALUATORS:
         v = fn(cond, mech, x)
         if v is None:
             continue

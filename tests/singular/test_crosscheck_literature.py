@@ -136,11 +136,11 @@ def test_a_condition_kind_without_equations_is_decided_by_a_numeric_evaluator(mo
                    system=None, regions=())
     found = linesearch.Singular(0.0, {p.name: float(p.value) for p in mech.parameters},
                                 {}, np.zeros(kcm.c), 0.0, 0.0)
-    monkeypatch.setattr(linesearch, "EVALUATORS", (("no_such_module_here", "f"),))
+    monkeypatch.setattr(linesearch, "EVALUATORS", (lambda cond, mech, x: None,))
     d, why = linesearch.locate(cond, kcm, mech, found, np.random.default_rng(0))
     assert d == np.inf and "without a numeric evaluation" in why
     monkeypatch.setattr(linesearch, "EVALUATORS",
-                        (("no_such_module_here", "f"), (__name__, "evaluate_for_test")))
+                        (lambda cond, mech, x: None, evaluate_for_test))
     d, why = linesearch.locate(cond, kcm, mech, found, np.random.default_rng(0))
     assert d > linesearch.FACTOR_TOL and why == ""  # the file's design is off it
     on = dict(found.design, l1=2 * found.design["l2"])

@@ -254,8 +254,8 @@ def test_stephenson3_all_joints_is_a_double_assembly():
         assert phrase in c.reading, (phrase, c.reading)
     k = cases.construction("stephenson3.yaml", "all")
     rng = np.random.default_rng(5)
-    on = linesearch.double_root_distance(c, mech, k.design, rng)
-    off = linesearch.double_root_distance(c, mech, cases.file_design("stephenson3.yaml"), rng)
+    on = linesearch.numeric_value(c, mech, k.design, rng)
+    off = linesearch.numeric_value(c, mech, cases.file_design("stephenson3.yaml"), rng)
     assert on < 1e-9 and off > 1e-4, (on, off)
 
 
