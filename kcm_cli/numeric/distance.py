@@ -259,6 +259,19 @@ class Scaled:
         x = self.space.x_of(xi)
         return np.array([f.grad(x) * self.space.unit for f in self.fns]) / self.norms[:, None]
 
+    def jac_many(self, xis) -> np.ndarray:
+        """`jac` at every row of xis (K, n): (K, m, n); a function with a batched `grads`
+        (a platform's critical value) is asked once for all rows."""
+        X = self.space.x_of(xis)
+        cols = []
+        for f in self.fns:
+            if hasattr(f, "grads"):
+                cols.append(np.asarray(f.grads(X), float))
+            else:
+                cols.append(np.array([f.grad(x) for x in X], float))
+        G = np.stack(cols, axis=1) * self.space.unit  # (K, m, n)
+        return G / self.norms[None, :, None]
+
 
 def first_order(f: Fn, x0, space: Optional[Space] = None) -> float:
     """|g(δ0)| / |∇g(δ0)| in the metric, the distance to {g = 0} to first order (0 on it,
@@ -302,10 +315,9 @@ def _closest_newton(sc: Scaled, start: np.ndarray, maxit: int = 40) -> Optional[
             break
         H = np.eye(n)
         h = 1e-6 * np.maximum(1.0, np.abs(xi))
+        J = sc.jac_many(np.concatenate([xi + np.diag(h), xi - np.diag(h)]))  # (2n, m, n)
         for k in range(n):
-            e = np.zeros(n)
-            e[k] = h[k]
-            H[:, k] += ((sc.jac(xi + e) - sc.jac(xi - e)).T @ mu) / (2 * h[k])
+            H[:, k] += ((J[k] - J[n + k]).T @ mu) / (2 * h[k])
         H = 0.5 * (H + H.T)
         m = len(r)
         K = np.block([[H, A.T], [A, np.zeros((m, m))]])

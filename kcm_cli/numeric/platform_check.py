@@ -46,6 +46,19 @@ def double_root_of(cond: Condition) -> Optional[DoubleRoot]:
     return None
 
 
+def _mm(A, B):
+    """A @ B with a complex factor split into real matmuls (numpy's complex matmul was
+    ~500× slower than two real ones at these sizes; the same values to rounding)."""
+    A, B = np.asarray(A), np.asarray(B)
+    if not np.iscomplexobj(A) and not np.iscomplexobj(B):
+        return A @ B
+    if not np.iscomplexobj(B):
+        return (A.real @ B) + 1j * (A.imag @ B)
+    if not np.iscomplexobj(A):
+        return (A @ B.real) + 1j * (A @ B.imag)
+    return (A.real @ B.real - A.imag @ B.imag) + 1j * (A.real @ B.imag + A.imag @ B.real)
+
+
 def _laurent(n: int) -> np.ndarray:
     """M with f(u) = Re Σ_j (M a)_j e^{i j u}, j = −n … n: sin^k cos^(n−k) in powers of z."""
     from numpy.polynomial import polynomial as npoly
@@ -70,11 +83,12 @@ class Trig:
         self.n = n
         self.M = _laurent(n)
         self.j = np.arange(-n, n + 1)
+        self._w = {r: (1j * self.j) ** r for r in (0, 1, 2)}
 
     def derivs(self, a, u, orders=(0, 1, 2)):
-        b = self.M @ np.asarray(a)
+        b = _mm(self.M, np.asarray(a))
         e = np.exp(1j * np.outer(np.atleast_1d(u), self.j))
-        return [np.real(e @ (b * (1j * self.j) ** r)) for r in orders]
+        return [np.real(_mm(e, b * self._w[r])) for r in orders]
 
     def critical(self, a) -> List[float]:
         """Every critical point of f in [0, π) (bracketed on a grid, refined)."""
@@ -99,9 +113,14 @@ class Trig:
     def track(self, a, u0: float) -> float:
         """The critical point of f reached by Newton's method from u0 (damped); u0 when
         it does not settle."""
+        b = _mm(self.M, np.asarray(a))
+        b1, b2 = b * self._w[1], b * self._w[2]
+        r1, i1, r2, i2 = b1.real, b1.imag, b2.real, b2.imag
         u = u0
         for _ in range(50):
-            _, d1, d2 = (float(v[0]) for v in self.derivs(a, u, (0, 1, 2)))
+            c, s = np.cos(u * self.j), np.sin(u * self.j)  # e^{i j u}
+            d1 = float(c @ r1 - s @ i1)
+            d2 = float(c @ r2 - s @ i2)
             if d2 == 0 or not math.isfinite(d2):
                 break
             step = -d1 / d2
@@ -110,6 +129,29 @@ class Trig:
             if abs(step) < 1e-15:
                 break
         return u
+
+    def track_many(self, A, u0: float) -> np.ndarray:
+        """`track` for a batch of coefficient rows A (K, n + 1) at once (the same damped
+        Newton steps, each row stopping on its own; NaN for a row with a non-finite
+        coefficient)."""
+        A = np.asarray(A)
+        B = _mm(A, self.M.T)  # row k: M @ A[k]
+        B1, B2 = B * self._w[1], B * self._w[2]
+        u = np.full(len(A), float(u0))
+        ok = np.all(np.isfinite(A), axis=1)
+        active = ok.copy()
+        for _ in range(50):
+            if not active.any():
+                break
+            c, s = np.cos(u[:, None] * self.j), np.sin(u[:, None] * self.j)
+            d1 = np.sum(c * B1.real - s * B1.imag, axis=1)
+            d2 = np.sum(c * B2.real - s * B2.imag, axis=1)
+            active &= (d2 != 0) & np.isfinite(d2)
+            with np.errstate(all="ignore"):
+                step = np.clip(-d1 / d2, -0.2, 0.2)
+            u = np.where(active, u + step, u)
+            active &= ~(np.abs(step) < 1e-15)
+        return np.where(ok, u, math.nan)
 
 
 def _degree(kinds) -> int:
@@ -162,7 +204,7 @@ def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
         w0, k0 = circles[0]
         eq = xn * xn + yn * yn + 2.0 * det * (xn * w0[0] + yn * w0[1]) + det * det * k0
     eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, u.shape))
-    return eq @ fit.T
+    return _mm(eq, fit.T)
 
 
 class LegGeometry:
@@ -241,7 +283,23 @@ class CriticalValue:
         A = self.geo.coefficients(X)  # (n, deg + 1): one design per column of X
         k = np.arange(self.trig.n + 1)
         basis = np.sin(u) ** k * np.cos(u) ** (self.trig.n - k)
-        return (np.asarray(A).reshape(n, -1) @ basis).imag / h / self.norm
+        return (np.asarray(A).reshape(n, -1).imag @ basis) / h / self.norm
+
+    def grads(self, P) -> np.ndarray:
+        """`grad` at every row of P (K, n) at once: the K critical points tracked together
+        (`Trig.track_many`), the K·n complex-step designs in one evaluation of the legs'
+        geometry."""
+        P = np.asarray(P, float)
+        K, n = P.shape
+        u = self.trig.track_many(np.asarray(self.geo.coefficients(P.T)).reshape(K, -1),
+                                 self.u0)
+        h = 1e-30 * np.maximum(1.0, np.abs(P))  # (K, n)
+        X = np.repeat(P.T[:, :, None], n, axis=2) + 1j * (np.eye(n)[:, None, :]
+                                                          * h.T[:, :, None])
+        A = np.asarray(self.geo.coefficients(X.reshape(n, K * n))).reshape(K, n, -1)
+        k = np.arange(self.trig.n + 1)
+        basis = np.sin(u)[:, None] ** k * np.cos(u)[:, None] ** (self.trig.n - k)
+        return np.einsum("kqd,kd->kq", A.imag, basis) / h / self.norm
 
 
 def assemblies(coeffs: np.ndarray, tol: float = 1e-7) -> np.ndarray:
