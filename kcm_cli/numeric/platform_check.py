@@ -114,13 +114,11 @@ class Trig:
         """The critical point of f reached by Newton's method from u0 (damped); u0 when
         it does not settle."""
         b = _mm(self.M, np.asarray(a))
-        b1, b2 = b * self._w[1], b * self._w[2]
-        r1, i1, r2, i2 = b1.real, b1.imag, b2.real, b2.imag
+        b12 = np.stack([b * self._w[1], b * self._w[2]])
+        br, bi = b12.real.copy(), b12.imag.copy()
         u = u0
         for _ in range(50):
-            c, s = np.cos(u * self.j), np.sin(u * self.j)  # e^{i j u}
-            d1 = float(c @ r1 - s @ i1)
-            d2 = float(c @ r2 - s @ i2)
+            d1, d2 = (br @ np.cos(u * self.j) - bi @ np.sin(u * self.j)).tolist()  # Re Σ b e^{iju}
             if d2 == 0 or not math.isfinite(d2):
                 break
             step = -d1 / d2
@@ -170,14 +168,15 @@ def _fit(n: int):
     return u, np.linalg.pinv(basis)
 
 
-def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
+def fk_coefficients(kinds, geo, lengths, batch: Tuple[int, ...] = ()) -> np.ndarray:
     """The platform's forward-kinematics equation as numbers (the elimination of
     `singular.platforms.fk_equation`: X, Y by Cramer's rule) from the legs' geometry `geo`
     (per leg: anchor x, y, point x, y, normal x, y; scalars or a batch) and `lengths`,
     evaluated at sample angles and fitted: the coefficients a_k (constant first, along the
     last axis) of f(u) = Σ a_k sin^k u cos^(n−k) u, u = φ/2 — cos^n(u) P(tan u) with P
     times the powers of 1 + t² the symbolic P has removed: the same f. Linear in the
-    samples, so complex-step derivatives pass through exactly."""
+    samples, so complex-step derivatives pass through exactly. `batch`: the batch shape
+    of the result when no single input has all of it."""
     n = _degree(kinds)
     u, fit = _fit(n)
     c, s = np.cos(2 * u), np.sin(2 * u)
@@ -203,7 +202,7 @@ def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
         yn = -(a1 * k2 - a2 * k1)
         w0, k0 = circles[0]
         eq = xn * xn + yn * yn + 2.0 * det * (xn * w0[0] + yn * w0[1]) + det * det * k0
-    eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, u.shape))
+    eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, tuple(batch) + u.shape))
     return _mm(eq, fit.T)
 
 
@@ -231,10 +230,8 @@ class LegGeometry:
             g = [v.real if np.iscomplexobj(v) else v for v in g]
             e = [v.real if np.iscomplexobj(v) else v for v in e]
         shape = np.broadcast_shapes(*[v.shape for v in g + e])
-        g = [np.broadcast_to(v, shape) for v in g]
-        e = [np.broadcast_to(v, shape) for v in e]
         geo = [g[6 * i:6 * i + 6] for i in range(len(self.kinds))]
-        return fk_coefficients(self.kinds, geo, e)
+        return fk_coefficients(self.kinds, geo, e, batch=shape)
 
 
 class CriticalValue:
