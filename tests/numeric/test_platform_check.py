@@ -187,3 +187,40 @@ def test_geometry_evaluation_is_the_reported_polynomial(name):
             j = np.arange(m + 1)
             f_sym = (np.sin(u)[:, None] ** j * np.cos(u)[:, None] ** (m - j)) @ P
             assert np.allclose(f_geo, f_sym, rtol=1e-8, atol=1e-9 * np.max(np.abs(P)))
+
+
+@pytest.mark.parametrize("name", ["3rpr_general.yaml", "mechanisms/3rrr.yaml"])
+def test_batched_gradients_and_tracking_equal_the_single_ones(name):
+    """The batched evaluations the closest-point Newton uses (`CriticalValue.grads`,
+    `Trig.track_many`, `distance.Scaled.jac_many`) give, row by row, what the one-design
+    functions give (to rounding), at seeded designs around the file's — including rows
+    far enough away that the tracked critical point has gone (Newton does not settle)."""
+    from kcm_cli.numeric.distance import Scaled
+
+    mech, a, cond = _setup(name)
+    by_name = {p.name: p.symbol for p in mech.parameters}
+    x0 = np.array([float(p.value) for p in mech.parameters])
+    space = Space(mech, x0)
+    fns = critical_fns(cond, space, by_name)
+    rng = np.random.default_rng(11)
+    P = x0 * (1 + np.concatenate([0.05 * rng.uniform(-1, 1, (5, len(x0))),
+                                  0.6 * rng.uniform(-1, 1, (5, len(x0)))]))
+    for f in fns[:6]:
+        G = f.grads(P)
+        A = np.asarray(f.geo.coefficients(P.T)).reshape(len(P), -1)
+        U = f.trig.track_many(A, f.u0)
+        for k, x in enumerate(P):
+            g = f.grad(x)
+            a_k = f.geo.coefficients(x)
+            u = f.trig.track(a_k, f.u0)
+            settled = abs(f.trig.derivs(a_k, u, (1,))[0][0]) <= 1e-9 * np.sum(np.abs(a_k))
+            # settled: the same critical point to rounding; not settled (50 damped steps
+            # without converging): the same steps, rounding grows a little along them
+            tol = 1e-12 if settled else 1e-7
+            assert abs(U[k] - u) <= tol * (1 + abs(u))
+            assert np.max(np.abs(G[k] - g)) <= 100 * tol * np.max(np.abs(g))
+    sc = Scaled(fns[:3], space)
+    xis = space.xi_of(P[:4])
+    J = sc.jac_many(xis)
+    for k, xi in enumerate(xis):
+        assert np.allclose(J[k], sc.jac(xi), rtol=1e-8, atol=1e-12)
