@@ -59,6 +59,7 @@ def _mm(A, B):
     return (A.real @ B.real - A.imag @ B.imag) + 1j * (A.real @ B.imag + A.imag @ B.real)
 
 
+@functools.lru_cache(maxsize=8)
 def _laurent(n: int) -> np.ndarray:
     """M with f(u) = Re Σ_j (M a)_j e^{i j u}, j = −n … n: sin^k cos^(n−k) in powers of z."""
     from numpy.polynomial import polynomial as npoly
@@ -212,14 +213,23 @@ class LegGeometry:
     the lengths (their values lambdified too); complex designs (complex-step gradients)
     pass through."""
 
-    def __init__(self, part: DoubleRoot, params, lengths: Sequence[sympy.Expr]):
+    def __init__(self, part: DoubleRoot, params, lengths: Sequence[sympy.Expr],
+                 pool: Optional[Sequence[sympy.Expr]] = None):
         exprs = []
         for leg in part.legs:
             exprs += [*leg.anchor, *leg.point, *(leg.normal or (0, 0))]
         self.kinds = [leg.kind for leg in part.legs]
         self.params = tuple(params)
         self._g = _lambdified(tuple(sympy.sympify(e) for e in exprs), self.params, ())
-        self._s = _lambdified(tuple(sympy.sympify(v) for v in lengths), self.params, ())
+        lengths = tuple(sympy.sympify(v) for v in lengths)
+        if pool is None:
+            self._s = _lambdified(lengths, self.params, ())
+        else:
+            # `pool`: the lengths of every sign choice, lambdified once for all of them
+            pool = tuple(sympy.sympify(v) for v in pool)
+            every = _lambdified(pool, self.params, ())
+            pick = [pool.index(v) for v in lengths]
+            self._s = lambda x: (lambda v: [v[k] for k in pick])(every(x))  # noqa: E731
 
     def coefficients(self, x) -> np.ndarray:
         x = np.asarray(x)
@@ -347,9 +357,12 @@ def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
     part = double_root_of(cond)
     lets = [x.symbol for x in cond.compact_form.let]
     out = []
-    for sub, vals in _choices(part, cond, by_name):
-        by_let = dict(zip(lets, vals))
-        geo = LegGeometry(part, space.params, [by_let[leg.length] for leg in part.legs])
+    choices = _choices(part, cond, by_name)
+    per_choice = [[dict(zip(lets, vals))[leg.length] for leg in part.legs]
+                  for _, vals in choices]
+    pool = list(dict.fromkeys(sympy.sympify(v) for ls in per_choice for v in ls))
+    for (sub, vals), ls in zip(choices, per_choice):
+        geo = LegGeometry(part, space.params, ls, pool)
         a0 = geo.coefficients(space.x0)
         if not np.all(np.isfinite(a0)) or not np.any(a0):
             continue
