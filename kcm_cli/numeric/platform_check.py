@@ -46,6 +46,20 @@ def double_root_of(cond: Condition) -> Optional[DoubleRoot]:
     return None
 
 
+def _mm(A, B):
+    """A @ B with a complex factor split into real matmuls (numpy's complex matmul was
+    ~500× slower than two real ones at these sizes; the same values to rounding)."""
+    A, B = np.asarray(A), np.asarray(B)
+    if not np.iscomplexobj(A) and not np.iscomplexobj(B):
+        return A @ B
+    if not np.iscomplexobj(B):
+        return (A.real @ B) + 1j * (A.imag @ B)
+    if not np.iscomplexobj(A):
+        return (A @ B.real) + 1j * (A @ B.imag)
+    return (A.real @ B.real - A.imag @ B.imag) + 1j * (A.real @ B.imag + A.imag @ B.real)
+
+
+@functools.lru_cache(maxsize=8)
 def _laurent(n: int) -> np.ndarray:
     """M with f(u) = Re Σ_j (M a)_j e^{i j u}, j = −n … n: sin^k cos^(n−k) in powers of z."""
     from numpy.polynomial import polynomial as npoly
@@ -70,11 +84,12 @@ class Trig:
         self.n = n
         self.M = _laurent(n)
         self.j = np.arange(-n, n + 1)
+        self._w = {r: (1j * self.j) ** r for r in (0, 1, 2)}
 
     def derivs(self, a, u, orders=(0, 1, 2)):
-        b = self.M @ np.asarray(a)
+        b = _mm(self.M, np.asarray(a))
         e = np.exp(1j * np.outer(np.atleast_1d(u), self.j))
-        return [np.real(e @ (b * (1j * self.j) ** r)) for r in orders]
+        return [np.real(_mm(e, b * self._w[r])) for r in orders]
 
     def critical(self, a) -> List[float]:
         """Every critical point of f in [0, π) (bracketed on a grid, refined)."""
@@ -99,9 +114,12 @@ class Trig:
     def track(self, a, u0: float) -> float:
         """The critical point of f reached by Newton's method from u0 (damped); u0 when
         it does not settle."""
+        b = _mm(self.M, np.asarray(a))
+        b12 = np.stack([b * self._w[1], b * self._w[2]])
+        br, bi = b12.real.copy(), b12.imag.copy()
         u = u0
         for _ in range(50):
-            _, d1, d2 = (float(v[0]) for v in self.derivs(a, u, (0, 1, 2)))
+            d1, d2 = (br @ np.cos(u * self.j) - bi @ np.sin(u * self.j)).tolist()  # Re Σ b e^{iju}
             if d2 == 0 or not math.isfinite(d2):
                 break
             step = -d1 / d2
@@ -110,6 +128,29 @@ class Trig:
             if abs(step) < 1e-15:
                 break
         return u
+
+    def track_many(self, A, u0: float) -> np.ndarray:
+        """`track` for a batch of coefficient rows A (K, n + 1) at once (the same damped
+        Newton steps, each row stopping on its own; NaN for a row with a non-finite
+        coefficient)."""
+        A = np.asarray(A)
+        B = _mm(A, self.M.T)  # row k: M @ A[k]
+        B1, B2 = B * self._w[1], B * self._w[2]
+        u = np.full(len(A), float(u0))
+        ok = np.all(np.isfinite(A), axis=1)
+        active = ok.copy()
+        for _ in range(50):
+            if not active.any():
+                break
+            c, s = np.cos(u[:, None] * self.j), np.sin(u[:, None] * self.j)
+            d1 = np.sum(c * B1.real - s * B1.imag, axis=1)
+            d2 = np.sum(c * B2.real - s * B2.imag, axis=1)
+            active &= (d2 != 0) & np.isfinite(d2)
+            with np.errstate(all="ignore"):
+                step = np.clip(-d1 / d2, -0.2, 0.2)
+            u = np.where(active, u + step, u)
+            active &= ~(np.abs(step) < 1e-15)
+        return np.where(ok, u, math.nan)
 
 
 def _degree(kinds) -> int:
@@ -128,14 +169,15 @@ def _fit(n: int):
     return u, np.linalg.pinv(basis)
 
 
-def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
+def fk_coefficients(kinds, geo, lengths, batch: Tuple[int, ...] = ()) -> np.ndarray:
     """The platform's forward-kinematics equation as numbers (the elimination of
     `singular.platforms.fk_equation`: X, Y by Cramer's rule) from the legs' geometry `geo`
     (per leg: anchor x, y, point x, y, normal x, y; scalars or a batch) and `lengths`,
     evaluated at sample angles and fitted: the coefficients a_k (constant first, along the
     last axis) of f(u) = Σ a_k sin^k u cos^(n−k) u, u = φ/2 — cos^n(u) P(tan u) with P
     times the powers of 1 + t² the symbolic P has removed: the same f. Linear in the
-    samples, so complex-step derivatives pass through exactly."""
+    samples, so complex-step derivatives pass through exactly. `batch`: the batch shape
+    of the result when no single input has all of it."""
     n = _degree(kinds)
     u, fit = _fit(n)
     c, s = np.cos(2 * u), np.sin(2 * u)
@@ -161,8 +203,8 @@ def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
         yn = -(a1 * k2 - a2 * k1)
         w0, k0 = circles[0]
         eq = xn * xn + yn * yn + 2.0 * det * (xn * w0[0] + yn * w0[1]) + det * det * k0
-    eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, u.shape))
-    return eq @ fit.T
+    eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, tuple(batch) + u.shape))
+    return _mm(eq, fit.T)
 
 
 class LegGeometry:
@@ -171,14 +213,23 @@ class LegGeometry:
     the lengths (their values lambdified too); complex designs (complex-step gradients)
     pass through."""
 
-    def __init__(self, part: DoubleRoot, params, lengths: Sequence[sympy.Expr]):
+    def __init__(self, part: DoubleRoot, params, lengths: Sequence[sympy.Expr],
+                 pool: Optional[Sequence[sympy.Expr]] = None):
         exprs = []
         for leg in part.legs:
             exprs += [*leg.anchor, *leg.point, *(leg.normal or (0, 0))]
         self.kinds = [leg.kind for leg in part.legs]
         self.params = tuple(params)
         self._g = _lambdified(tuple(sympy.sympify(e) for e in exprs), self.params, ())
-        self._s = _lambdified(tuple(sympy.sympify(v) for v in lengths), self.params, ())
+        lengths = tuple(sympy.sympify(v) for v in lengths)
+        if pool is None:
+            self._s = _lambdified(lengths, self.params, ())
+        else:
+            # `pool`: the lengths of every sign choice, lambdified once for all of them
+            pool = tuple(sympy.sympify(v) for v in pool)
+            every = _lambdified(pool, self.params, ())
+            pick = [pool.index(v) for v in lengths]
+            self._s = lambda x: (lambda v: [v[k] for k in pick])(every(x))  # noqa: E731
 
     def coefficients(self, x) -> np.ndarray:
         x = np.asarray(x)
@@ -189,10 +240,8 @@ class LegGeometry:
             g = [v.real if np.iscomplexobj(v) else v for v in g]
             e = [v.real if np.iscomplexobj(v) else v for v in e]
         shape = np.broadcast_shapes(*[v.shape for v in g + e])
-        g = [np.broadcast_to(v, shape) for v in g]
-        e = [np.broadcast_to(v, shape) for v in e]
         geo = [g[6 * i:6 * i + 6] for i in range(len(self.kinds))]
-        return fk_coefficients(self.kinds, geo, e)
+        return fk_coefficients(self.kinds, geo, e, batch=shape)
 
 
 class CriticalValue:
@@ -241,7 +290,23 @@ class CriticalValue:
         A = self.geo.coefficients(X)  # (n, deg + 1): one design per column of X
         k = np.arange(self.trig.n + 1)
         basis = np.sin(u) ** k * np.cos(u) ** (self.trig.n - k)
-        return (np.asarray(A).reshape(n, -1) @ basis).imag / h / self.norm
+        return (np.asarray(A).reshape(n, -1).imag @ basis) / h / self.norm
+
+    def grads(self, P) -> np.ndarray:
+        """`grad` at every row of P (K, n) at once: the K critical points tracked together
+        (`Trig.track_many`), the K·n complex-step designs in one evaluation of the legs'
+        geometry."""
+        P = np.asarray(P, float)
+        K, n = P.shape
+        u = self.trig.track_many(np.asarray(self.geo.coefficients(P.T)).reshape(K, -1),
+                                 self.u0)
+        h = 1e-30 * np.maximum(1.0, np.abs(P))  # (K, n)
+        X = np.repeat(P.T[:, :, None], n, axis=2) + 1j * (np.eye(n)[:, None, :]
+                                                          * h.T[:, :, None])
+        A = np.asarray(self.geo.coefficients(X.reshape(n, K * n))).reshape(K, n, -1)
+        k = np.arange(self.trig.n + 1)
+        basis = np.sin(u)[:, None] ** k * np.cos(u)[:, None] ** (self.trig.n - k)
+        return np.einsum("kqd,kd->kq", A.imag, basis) / h / self.norm
 
 
 def assemblies(coeffs: np.ndarray, tol: float = 1e-7) -> np.ndarray:
@@ -292,9 +357,12 @@ def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
     part = double_root_of(cond)
     lets = [x.symbol for x in cond.compact_form.let]
     out = []
-    for sub, vals in _choices(part, cond, by_name):
-        by_let = dict(zip(lets, vals))
-        geo = LegGeometry(part, space.params, [by_let[leg.length] for leg in part.legs])
+    choices = _choices(part, cond, by_name)
+    per_choice = [[dict(zip(lets, vals))[leg.length] for leg in part.legs]
+                  for _, vals in choices]
+    pool = list(dict.fromkeys(sympy.sympify(v) for ls in per_choice for v in ls))
+    for (sub, vals), ls in zip(choices, per_choice):
+        geo = LegGeometry(part, space.params, ls, pool)
         a0 = geo.coefficients(space.x0)
         if not np.all(np.isfinite(a0)) or not np.any(a0):
             continue
