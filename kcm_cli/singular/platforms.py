@@ -349,12 +349,13 @@ def _leg_reading(mech: Mechanism, leg: Leg) -> str:
 def _discriminant(coeffs: Sequence[sympy.Expr], t: sympy.Symbol, terms: int, deadline=None
                   ) -> Optional[sympy.Expr]:
     """discriminant_t P when P is small enough that it fits the budget (estimated before
-    computing from P's number of terms, at least ~10 characters each, and the
-    discriminant's degree 2n − 2 in the coefficients), else None."""
+    computing: a form of degree 2n − 2 in the n + 1 coefficients, so about
+    (terms / (n + 1))^(2n − 2) terms of at least ~10 characters each), else None. (A
+    linear bound let a quartic of 51 terms through: 47 s in sympy's discriminant.)"""
     n = len(coeffs) - 1
     if n < 1:
         return None
-    if 10 * terms * (2 * n - 2) > EXPAND_BUDGET:
+    if 10 * max(1.0, terms / (n + 1)) ** (2 * n - 2) > EXPAND_BUDGET:
         return None
     d = sympy.discriminant(sympy.Add(*[c * t ** k for k, c in enumerate(coeffs)]), t)
     d = trig_normal(d)
