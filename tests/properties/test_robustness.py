@@ -60,12 +60,13 @@ EXPENSIVE = ["hostile_loop7r_off_axis", "hostile_loop6r_offsets"]
 
 @pytest.fixture(scope="module")
 def long_file(tmp_path_factory):
-    """Twelve chained four-bar loops: its support enumeration (2^23 subsets of chains)
-    takes far longer than any budget used here, so every command must end on --timeout."""
+    """Thirty chained four-bar loops: their analysis (465 corank-1 conditions; twelve loops
+    take about 2 s since the support search grows with the answer) takes far longer than
+    any budget used here, so every command must end on --timeout."""
     import strategies as S
 
-    path = tmp_path_factory.mktemp("long") / "chained12.yaml"
-    path.write_text(S.chained_fourbars(12))
+    path = tmp_path_factory.mktemp("long") / "chained30.yaml"
+    path.write_text(S.chained_fourbars(30))
     return str(path)
 
 
