@@ -114,7 +114,10 @@ class Trig:
 
 def _degree(kinds) -> int:
     """n of f(u) = Σ a_k sin^k u cos^(n−k) u for the elimination below: 2K, K the power of
-    1 + t² its terms carry (by the structure: 1, 2, 4, 6 for 0 … 3 distance legs)."""
+    1 + t² its terms carry (by the structure: 1, 2, 4, 6 for 0 … 3 distance legs; 4 for
+    two pinned bodies on two bars, `pair_coefficients`)."""
+    if all(k == "pair" for k in kinds):
+        return 8
     return 2 * {0: 1, 1: 2, 2: 4, 3: 6}[sum(k == "distance" for k in kinds)]
 
 
@@ -140,6 +143,10 @@ def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
     u, fit = _fit(n)
     c, s = np.cos(2 * u), np.sin(2 * u)
     ex = lambda v: np.asarray(v)[..., None]  # noqa: E731  (batch, samples)
+    if all(k == "pair" for k in kinds):
+        eq = pair_equation(c, s, [[ex(v) for v in g] for g in geo], [ex(e) for e in lengths])
+        eq = np.broadcast_to(eq, np.broadcast_shapes(eq.shape, u.shape))
+        return eq @ fit.T
     lin, circles = [], []
     for kind, (ax, ay, px, py, nx, ny), e in zip(kinds, geo, lengths):
         ax, ay, px, py, nx, ny, e = (ex(v) for v in (ax, ay, px, py, nx, ny, e))
@@ -165,6 +172,21 @@ def fk_coefficients(kinds, geo, lengths) -> np.ndarray:
     return eq @ fit.T
 
 
+def pair_equation(c, s, geo, lengths):
+    """`singular.platforms.pair_equation` in numbers: two bodies pinned to the base on two
+    bars (per bar: offset a1 − a2, P − q1, Q − q2 as six numbers), body 2's angle
+    eliminated by Cramer's rule; at cos θ = c, sin θ = s of body 1."""
+    rows = []
+    for (ox, oy, vx, vy, wx, wy), e in zip(geo, lengths):
+        rx, ry = c * vx - s * vy, s * vx + c * vy
+        dx, dy = ox + rx, oy + ry
+        d2 = ox * ox + oy * oy + vx * vx + vy * vy + 2.0 * (ox * rx + oy * ry)
+        rows.append((2.0 * (dx * wx + dy * wy), 2.0 * (dy * wx - dx * wy),
+                     d2 + wx * wx + wy * wy - e * e))
+    (a1, b1, k1), (a2, b2, k2) = rows
+    return (k1 * b2 - k2 * b1) ** 2 + (a1 * k2 - a2 * k1) ** 2 - (a1 * b2 - a2 * b1) ** 2
+
+
 class LegGeometry:
     """The legs' anchors, points and normals (`DoubleRoot.legs`) lambdified once, and the
     forward-kinematics equation's coefficients from them at a design, for one sign choice of
@@ -174,7 +196,7 @@ class LegGeometry:
     def __init__(self, part: DoubleRoot, params, lengths: Sequence[sympy.Expr]):
         exprs = []
         for leg in part.legs:
-            exprs += [*leg.anchor, *leg.point, *(leg.normal or (0, 0))]
+            exprs += list(leg.numbers())
         self.kinds = [leg.kind for leg in part.legs]
         self.params = tuple(params)
         self._g = _lambdified(tuple(sympy.sympify(e) for e in exprs), self.params, ())
@@ -322,6 +344,8 @@ def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, floa
     from kcm_cli.io.model import pose_names
 
     part = double_root_of(cond)
+    if part.relative_to is not None:
+        return {}  # an angle relative to a moving body: no pose name to seed
     phi = float(np.angle(np.exp(1j * fn.phi(x))))
     pose = {part.angle: phi}
     if part.position is None:

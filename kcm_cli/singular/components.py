@@ -213,9 +213,12 @@ def chain_reading(mech: Mechanism, chain) -> str:
 def multi_condition(mech: Mechanism, kcm: KCM, support: Support, deadline=None):
     """A self-stress loading several loops at once (the 3-RPR's fourth component): the
     chains' system when every chain is a strut, else the raw self-stress system."""
-    from kcm_cli.singular.platforms import platform_condition  # (it imports this module)
+    from kcm_cli.singular.platforms import (framework_condition,  # (they import this module)
+                                            platform_condition)
 
     platform = platform_condition(mech, kcm, support, deadline)
+    if platform is None:
+        platform = framework_condition(mech, kcm, support, deadline)
     if platform is not None:
         return platform, None
     joints = joint_order(mech, support.joints)

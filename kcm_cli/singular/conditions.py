@@ -220,20 +220,38 @@ class PlatformLeg:
     """One leg of a platform at its extreme, in the base frame (`singular/platforms.py`):
     q = (x, y) + R(θ) `point` the platform joint; "distance": |q − `anchor`| = `length`;
     "line": `normal` · (q − `anchor`) = `length` (`normal` the guide's unit normal).
-    `length` is the condition's `Let` symbol of this leg."""
+    `length` is the condition's `Let` symbol of this leg.
+
+    A platform on a moving reference body (after a two-force step, Stephenson II): the
+    same, in the reference body's frame, θ the angle relative to it.
+
+    "pair" (two bodies each pinned to the base, held by two bars: Stephenson I): the bar
+    joins P on body 1 (angle θ, the condition's `angle`) to Q on body 2; `anchor` = a1 − a2
+    (the base's pin of body 1 minus that of body 2), `point` = P − q1 (body 1's frame, q1 its
+    pin), `other` = Q − q2 (body 2's frame): |anchor + R(θ) point − R(θ2) other| = `length`,
+    θ2 eliminated (`singular/platforms.py`, `pair_equation`)."""
 
     kind: str
     anchor: Tuple[sympy.Expr, sympy.Expr]
     point: Tuple[sympy.Expr, sympy.Expr]
     normal: Optional[Tuple[sympy.Expr, sympy.Expr]]
     length: sympy.Symbol
+    other: Optional[Tuple[sympy.Expr, sympy.Expr]] = None
+
+    def numbers(self) -> Tuple[sympy.Expr, ...]:
+        """The six expressions `kcm check` evaluates: anchor, point, normal (or other)."""
+        return (*self.anchor, *self.point, *(self.normal or self.other or (0, 0)))
 
 
 @dataclass(frozen=True)
 class DoubleRoot:
     """P(t) has a double real root: the forward-kinematics polynomial of a platform held by
     its three legs at their extreme lengths (`singular/platforms.py`), t = tan(φ/2) with φ
-    the pose angle `angle`; φ = π is t = ∞ (P's degree drops there).
+    the pose angle `angle`; φ = π is t = ∞ (P's degree drops there). The same shape
+    after the two-force steps of `singular/elimination.py`: a body on three bars to a
+    moving reference (`relative_to` that body's angle: `angle` is then relative to it), or
+    two bodies pinned to the base and held by two bars (legs of kind "pair", P of degree
+    ≤ 8 in tan(θ/2), θ the first body's angle).
 
     `coefficients` are P's, constant first, in the design and the legs' lengths (the
     condition's `Let` symbols: every sign choice of them is one branch); `poly` is P. `discriminant` is discriminant_t P when it fits the size
@@ -252,6 +270,8 @@ class DoubleRoot:
     # The legs P comes from (its coefficients are their elimination): `kcm check` evaluates
     # the same polynomial from them, as numbers, fast.
     legs: Tuple[PlatformLeg, ...] = field(default=(), compare=False)
+    # The reference body's pose angle when `angle` is relative to it (else None).
+    relative_to: Optional[str] = field(default=None, compare=False)
 
     @property
     def poly(self) -> sympy.Expr:

@@ -359,3 +359,137 @@ def _discriminant(coeffs: Sequence[sympy.Expr], t: sympy.Symbol, terms: int, dea
     d = sympy.discriminant(sympy.Add(*[c * t ** k for k, c in enumerate(coeffs)]), t)
     d = trig_normal(d)
     return d if len(sympy.sstr(d)) <= EXPAND_BUDGET else None
+
+
+# ------------------------------------- the same shape after the two-force steps (six-bars)
+
+
+def pair_equation(bars: Sequence[Tuple], lengths: Sequence[sympy.Expr], alg: _Algebra):
+    """Two bodies pinned to one reference body and held by two bars (Stephenson I): the
+    forward-kinematics equation in c = cos θ, s = sin θ of body 1 (body 2's angle θ2
+    eliminated). `bars` are (a1 − a2, P − q1, Q − q2) per bar (see `PlatformLeg`, kind
+    "pair"). With d = a1 − a2 + R(θ) (P − q1), w = Q − q2 each bar is
+    A c2 + B s2 = K, A = 2 d·w, B = 2 (d_y w_x − d_x w_y), K = |d|² + |w|² − s² (linear in
+    c, s: |d|² is written out without c² + s²); Cramer and c2² + s2² = 1 give
+    (K1 B2 − K2 B1)² + (A1 K2 − A2 K1)² − (A1 B2 − A2 B1)² = 0, degree 4 in (c, s)."""
+    c, s = alg.gen(C_PHI), alg.gen(S_PHI)
+    rows = []
+    for (off, v, w), e in zip(bars, lengths):
+        off, v, w = ([alg(x) for x in vec] for vec in (off, v, w))
+        rv = _rot(c, s, v)
+        d = (off[0] + rv[0], off[1] + rv[1])
+        d2 = off[0] ** 2 + off[1] ** 2 + v[0] ** 2 + v[1] ** 2 + 2 * (off[0] * rv[0]
+                                                                    + off[1] * rv[1])
+        k = d2 + w[0] ** 2 + w[1] ** 2 - alg(e) ** 2
+        rows.append((2 * (d[0] * w[0] + d[1] * w[1]), 2 * (d[1] * w[0] - d[0] * w[1]), k))
+    (a1, b1, k1), (a2, b2, k2) = rows
+    return alg.nf((k1 * b2 - k2 * b1) ** 2 + (a1 * k2 - a2 * k1) ** 2 - (a1 * b2 - a2 * b1) ** 2)
+
+
+def framework_condition(mech: Mechanism, kcm: KCM, support: Support,
+                        deadline=None) -> Optional[Condition]:
+    """The all-joints condition of a support of pins and struts that the two-force steps
+    of `singular/elimination.py` leave as one of two forward kinematics with finitely many
+    assemblies: one body on three bars to the reference body (a platform on a moving
+    reference: Stephenson II) or two bodies each pinned to the reference and held by two
+    bars (Stephenson I). Singular where the assembly is double: P(t) a double real root.
+    None for any other shape (the caller then builds the implicit system)."""
+    from kcm_cli.singular.components import fiber, joint_order, rest_note
+    from kcm_cli.singular.elimination import framework, reduce_step, reduced_system
+
+    if set(support.joints) != {j.name for j in mech.joints}:
+        return None
+    fw = framework(mech, support.chains)
+    if fw is None:
+        return None
+    pins, bars = fw
+    reference, steps = mech.base, []
+    while True:
+        red = reduce_step(reference, pins, bars)
+        if red is None:
+            break
+        reference, pins, bars, step, _ = red
+        steps.append(step)
+    order = {l: i for i, l in enumerate(kcm.pose.links)}
+    bodies = sorted(({l for p in pins for l in (p.a, p.b)}
+                     | {l for b in bars for l in (b.a, b.b)}) - {reference}, key=order.get)
+    th = {l: kcm.pose.theta(l).name for l in bodies}
+    relative = None if reference == mech.base else kcm.pose.theta(reference).name
+    if len(bodies) == 1 and len(bars) == 3 and not pins and steps:
+        (body,) = bodies
+        legs = [Leg(None, "distance", b.on(reference), None, b.on(body), b.length)
+                for b in bars]
+        angle = th[body] if relative is None else f"({th[body]} - {relative})"
+        lets_sym = _fresh(mech, "s", 3)
+        kind = "platform"
+    elif (len(bodies) == 2 and len(pins) == 2 and len(bars) == 2
+          and all(reference in (p.a, p.b) for p in pins)
+          and {p.other(reference) for p in pins} == set(bodies)
+          and all({b.a, b.b} == set(bodies) for b in bars)):
+        b1, b2 = bodies
+        p1 = next(p for p in pins if b1 in (p.a, p.b))
+        p2 = next(p for p in pins if b2 in (p.a, p.b))
+        off = tuple(sympy.expand(x - y) for x, y in zip(p1.on(reference), p2.on(reference)))
+        geo = [(off, tuple(sympy.expand(x - y) for x, y in zip(b.on(b1), p1.on(b1))),
+                tuple(sympy.expand(x - y) for x, y in zip(b.on(b2), p2.on(b2))), b.length)
+               for b in bars]
+        angle = th[b1] if relative is None else f"({th[b1]} - {relative})"
+        lets_sym = _fresh(mech, "s", 2)
+        kind = "pair"
+    else:
+        return None
+    t = _fresh(mech, "t", 0)[0]
+    if kind == "platform":
+        exprs = [x for l in legs for x in l.anchor + l.point] + list(lets_sym)
+        alg = _Algebra(exprs, [T, C_PHI, S_PHI])
+        eq, _ = fk_equation(legs, lets_sym, alg)
+        lengths = [l.length for l in legs]
+        parts = tuple(PlatformLeg("distance", l.anchor, l.point, None, sym)
+                      for l, sym in zip(legs, lets_sym))
+    else:
+        exprs = [x for g in geo for v in g[:3] for x in v] + list(lets_sym)
+        alg = _Algebra(exprs, [T, C_PHI, S_PHI])
+        eq = pair_equation([g[:3] for g in geo], lets_sym, alg)
+        lengths = [g[3] for g in geo]
+        parts = tuple(PlatformLeg("pair", g[0], g[1], None, sym, g[2])
+                      for g, sym in zip(geo, lets_sym))
+    if not eq:
+        return None
+    coeffs, terms = in_t(eq, alg, deadline)
+    coeffs = tuple(c.xreplace({T: t}) for c in coeffs)
+    if all(c == 0 for c in coeffs):
+        return None
+    disc = _discriminant(coeffs, t, terms, deadline)
+    part = DoubleRoot(coeffs, t, angle, disc, None, parts, relative)
+    lets = tuple(Let(sym, length) for sym, length in zip(lets_sym, lengths))
+    joints = joint_order(mech, support.joints)
+    fib = fiber(mech, support.links, joints)
+    cs = reduced_system(mech, support.chains, kcm.pose, deadline)
+    relations = cs.relations if cs is not None else ()
+    said = cs.reading if cs is not None else "; ".join(steps)
+    deg = len(coeffs) - 1
+    frame = "" if relative is None else f" (relative to {reference})"
+    if kind == "platform":
+        how = (f"{bodies[0]} held by three bars{frame} at these lengths has a double "
+               f"assembly")
+        elim = ("its position eliminated by Cramer's rule (linear once one bar's equation "
+                "is subtracted from the others)")
+    else:
+        how = (f"{bodies[0]} and {bodies[1]}, each turning about its pin{frame} and held by "
+               f"the two bars at these lengths, have a double assembly")
+        elim = (f"{bodies[1]}'s angle eliminated by Cramer's rule (each bar's equation is "
+                f"linear in its cosine and sine) and cos² + sin² = 1")
+    return Condition(
+        id="support-" + "-".join(joints), corank=1, support=joints,
+        loops=tuple(c.joints for c in support.chains),
+        compact_form=Compact((part,), let=lets), pose_relations=tuple(relations),
+        codimension=kcm.p - kcm.c + 1 - max(fib, 0),
+        reading=(f"{said}: {how}, the forward-kinematics polynomial P({t}) (degree {deg}, "
+                 f"{t} = tan({angle}/2)) a double real root"),
+        notes=rest_note(mech, support.links) + tuple(steps) + (
+            elim + "; the condition holds for some sign choice of the bars' lengths s_i "
+            "(each sign choice is one branch)",
+            "discriminant_t P " + ("given explicitly" if disc is not None else
+                                   f"not multiplied out (over the size budget of "
+                                   f"{EXPAND_BUDGET} characters): `kcm check` decides the "
+                                   "condition from P's real roots")))
