@@ -9,9 +9,8 @@
   factor lies on facts.watt1_all and has a configuration (placed by hand from the facts'
   geometry, not from kcm's) where σ_min/σ_max of JF vanishes; the file design is off every
   factor; the oracle's construction with a self-stress on every joint lies on a factor.
-- Stephenson I–III: left implicit (two pinned bodies, or a three-legged platform), but in
-  the poses only: the system vanishes at the oracle's constructed singular design and
-  configuration, and is not solvable at the file's regular design.
+- Stephenson I–III: closed forms too (a forward-kinematics polynomial with a double real
+  root): tests/singular/test_stephenson_closed.py.
 """
 from __future__ import annotations
 
@@ -195,50 +194,6 @@ def test_watt1_oracle_construction_lies_on_a_factor(watt1):
     subs = _subs(mech, k.design)
     rel = sorted(_relative(f, subs) for f in c.factors)
     assert rel[0] < 1e-9 and rel[1] > 1e-4
-
-
-READS = {  # the facts' geometry (facts.COMPONENTS[...]["all"].reading), in kcm's joint names
-    "stephenson1": ("J4–J5–J6 is straight or folded", "meet on the line J0 J3"),
-    "stephenson2": ("the line of J6–J5 runs through J0", "three lines meet in one point"),
-    "stephenson3": ("J6–J5–J4 straight or folded", "meeting in one point"),
-}
-
-
-@pytest.mark.parametrize("name, unknowns", [("stephenson1", 2), ("stephenson2", 4),
-                                            ("stephenson3", 3)])
-def test_stephenson_systems_in_the_poses_only(name, unknowns):
-    """The implicit systems: poses only (no force unknowns), zero at the oracle's
-    constructed design and configuration with a self-stress on every joint; the reading
-    says the facts' geometry."""
-    import cases
-
-    mech, c = _all(name)
-    for phrase in READS[name]:
-        assert phrase in c.reading, (phrase, c.reading)
-    sysm = c.system
-    assert sysm is not None and len(sysm.unknowns) == unknowns
-    assert len(sysm.equations) == unknowns + 1
-    assert all(u.name.startswith(("theta_", "x_", "y_")) for u in sysm.unknowns)
-    k = cases.construction(f"{name}.yaml", "all")
-    assert k is not None
-    subs = _subs(mech, k.design)
-    subs.update({s: k.pose[s.name] for s in compile_kcm(mech).pose.symbols})
-    scale = max(1.0, max(abs(v) for v in k.design.values())) ** 6
-    for e in sysm.equations:
-        assert abs(float(sympy.sympify(e).subs(subs))) < 1e-9 * scale
-
-
-@pytest.mark.parametrize("name", ["stephenson1", "stephenson2", "stephenson3"])
-def test_stephenson_systems_unsolvable_at_the_file_design(name):
-    """At the file's regular design (tests/oracle), no pose solves the system."""
-    import cases
-    import linesearch
-
-    mech, c = _all(name)
-    d0 = cases.file_design(f"{name}.yaml")
-    r = linesearch.system_residual(c.system.equations, c.system.unknowns, _subs(mech, d0),
-                                   {}, np.random.default_rng(3), tries=8)
-    assert r > 1e-4
 
 
 def _relative(f, subs):
