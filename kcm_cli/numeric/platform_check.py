@@ -187,6 +187,33 @@ def pair_equation(c, s, geo, lengths):
     return (k1 * b2 - k2 * b1) ** 2 + (a1 * k2 - a2 * k1) ** 2 - (a1 * b2 - a2 * b1) ** 2
 
 
+def cramer_ratio(kinds, geo, lengths, phi: float) -> float:
+    """|det| / (the size of its terms) of the Cramer system the elimination solves at the
+    angle φ (the platform's X, Y; for two pinned bodies the second one's cos, sin): near 0
+    where it degenerates. There the elimination's equation vanishes with its numerators,
+    to second order — a double root of P from two assemblies at the same angle (two X, or
+    two θ2), not from a double assembly: not the condition. 1.0 when there is no such
+    system (three line legs)."""
+    c, s = math.cos(phi), math.sin(phi)
+    if all(k == "pair" for k in kinds):
+        rows = []
+        for (ox, oy, vx, vy, wx, wy), e in zip(geo, lengths):
+            rx, ry = c * vx - s * vy, s * vx + c * vy
+            dx, dy = ox + rx, oy + ry
+            rows.append((2.0 * (dx * wx + dy * wy), 2.0 * (dy * wx - dx * wy)))
+    else:
+        ws = [(c * px - s * py - ax, s * px + c * py - ay)
+              for kind, (ax, ay, px, py, nx, ny) in zip(kinds, geo) if kind != "line"]
+        lines = [(nx, ny) for kind, (ax, ay, px, py, nx, ny) in zip(kinds, geo)
+                 if kind == "line"]
+        if not ws:
+            return 1.0
+        rows = lines + [(2.0 * (w[0] - ws[0][0]), 2.0 * (w[1] - ws[0][1])) for w in ws[1:]]
+    (a1, b1), (a2, b2) = rows[:2]
+    size = (abs(a1) + abs(b1)) * (abs(a2) + abs(b2))
+    return abs(a1 * b2 - a2 * b1) / size if size > 0 else 0.0
+
+
 class LegGeometry:
     """The legs' anchors, points and normals (`DoubleRoot.legs`) lambdified once, and the
     forward-kinematics equation's coefficients from them at a design, for one sign choice of
@@ -201,6 +228,13 @@ class LegGeometry:
         self.params = tuple(params)
         self._g = _lambdified(tuple(sympy.sympify(e) for e in exprs), self.params, ())
         self._s = _lambdified(tuple(sympy.sympify(v) for v in lengths), self.params, ())
+
+    def cramer(self, x, phi: float) -> float:
+        """`cramer_ratio` at the design x (real) and the angle φ."""
+        g = [float(np.real(v)) for v in self._g(np.asarray(x, float))]
+        e = [float(np.real(v)) for v in self._s(np.asarray(x, float))]
+        return cramer_ratio(self.kinds, [g[6 * i:6 * i + 6] for i in range(len(self.kinds))],
+                            e, phi)
 
     def coefficients(self, x) -> np.ndarray:
         x = np.asarray(x)
@@ -330,12 +364,14 @@ def critical_fns(cond: Condition, space: Space, by_name) -> List[CriticalValue]:
 
 def double_root_value(cond: Condition, mech, delta) -> Optional[float]:
     """min |g| over the condition's critical values at the design `delta` (0 on it; None
-    when the condition is not a `DoubleRoot`)."""
+    when the condition is not a `DoubleRoot`), spurious double roots (`cramer_ratio`)
+    left out."""
     if double_root_of(cond) is None:
         return None
     space = Space(mech, np.asarray(delta, float))
     fns = critical_fns(cond, space, {p.name: p.symbol for p in mech.parameters})
-    return min((abs(f(space.x0)) for f in fns), default=math.inf)
+    return min((abs(f(space.x0)) for f in fns
+                if f.geo.cramer(space.x0, f.phi(space.x0)) >= DEGENERATE), default=math.inf)
 
 
 def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, float]:
@@ -345,7 +381,7 @@ def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, floa
 
     part = double_root_of(cond)
     if part.relative_to is not None:
-        return {}  # an angle relative to a moving body: no pose name to seed
+        return _relative_pose(cond, part, fn, x, mech)
     phi = float(np.angle(np.exp(1j * fn.phi(x))))
     pose = {part.angle: phi}
     if part.position is None:
@@ -365,8 +401,54 @@ def platform_pose(cond: Condition, fn: CriticalValue, x, mech) -> Dict[str, floa
     return pose
 
 
+def _relative_pose(cond: Condition, part: DoubleRoot, fn: CriticalValue, x, mech
+                   ) -> Dict[str, float]:
+    """A platform on a moving reference body (after a two-force step, `DoubleRoot.pivot`):
+    its pose relative to the reference at the double root (angle; position by Cramer's
+    rule), the reference placed by its pin on the base and the leg through it; {} when
+    that is not known."""
+    from kcm_cli.io.model import pose_names
+
+    if part.pivot is None or part.position is None:
+        return {}
+    pin_base, pin_ref, toward, k = part.pivot
+    links = {pose_names(l)[0]: l for l in mech.mobile_links}
+    body = links.get(part.angle.strip("()").split(" - ")[0])
+    ref = links.get(part.relative_to)
+    if body is None or ref is None:
+        return {}
+    from kcm_cli.singular.platforms import C_PHI, S_PHI
+
+    phi = float(np.angle(np.exp(1j * fn.phi(x))))
+    design = tuple(mech.design_symbols)
+    lets = tuple(l.symbol for l in cond.compact_form.let)
+    x = np.asarray(x, float)
+    s_vals = [float(np.real(v)) for v in sympy.lambdify([list(design)], list(fn.choice),
+                                                         modules="numpy")(x)]
+    xn, yn, den = (float(np.real(v)) for v in _lambdified(tuple(part.position), design, lets,
+                                                           (C_PHI, S_PHI))(
+        x, *s_vals, math.cos(phi), math.sin(phi)))
+    num = sympy.lambdify([list(design)], [*pin_base, *pin_ref, *toward,
+                                          *part.legs[k].point], modules="numpy")
+    ob0, ob1, or0, or1, a0, a1, p0, p1 = (float(np.real(v)) for v in num(x))
+    if den == 0:
+        return {}
+    X, Y = xn / den, yn / den
+    c, s = math.cos(phi), math.sin(phi)
+    r = (X + c * p0 - s * p1 - or0, Y + s * p0 + c * p1 - or1)  # pin → leg's joint (ref frame)
+    sign = 1.0 if s_vals[k] >= 0 else -1.0
+    th_r = math.atan2(sign * (a1 - ob1), sign * (a0 - ob0)) - math.atan2(r[1], r[0])
+    cr, sr = math.cos(th_r), math.sin(th_r)
+    xr, yr = ob0 - (cr * or0 - sr * or1), ob1 - (sr * or0 + cr * or1)
+    tb, xb, yb = pose_names(body)
+    tr, xr_, yr_ = pose_names(ref)
+    return {tr: th_r, xr_: xr, yr_: yr, tb: th_r + phi,
+            xb: xr + cr * X - sr * Y, yb: yr + sr * X + cr * Y}
+
+
 EXACT = 2  # critical values whose exact distance is computed (nearest to first order) ...
 MORE = 4  # ... and up to this many when within 1.5 × the nearest exact distance
+DEGENERATE = 1e-6  # `cramer_ratio` below this: a spurious double root, skipped
 
 
 def double_root_candidates(cond: Condition, space: Space, by_name, work, mech):
@@ -381,17 +463,24 @@ def double_root_candidates(cond: Condition, space: Space, by_name, work, mech):
     order = sorted(range(len(fns)), key=lambda k: fos[k])
     cands = []
     done = True
-    for n, k in enumerate(order[:MORE]):
+    looked = 0
+    for n, k in enumerate(order):
         if n and work.stop():
             done = False
             break
-        if n >= EXACT and (not cands or fos[k] > 1.5 * min(c.distance for c in cands)):
+        if looked >= MORE:
+            break
+        if looked >= EXACT and (not cands or fos[k] > 1.5 * min(c.distance for c in cands)):
             break
         f = fns[k]
         val = f(space.x0)
         x = space.x0.copy() if val == 0 else nearest_on([f], space, work)
         if x is None:
+            looked += 1
             continue
+        if f.geo.cramer(x, f.phi(x)) < DEGENERATE:
+            continue  # two assemblies at one angle, not a double assembly (cramer_ratio)
+        looked += 1
         try:
             pose = platform_pose(cond, f, x, mech)
         except (TypeError, ValueError, ZeroDivisionError):

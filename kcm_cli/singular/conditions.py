@@ -270,8 +270,14 @@ class DoubleRoot:
     # The legs P comes from (its coefficients are their elimination): `kcm check` evaluates
     # the same polynomial from them, as numbers, fast.
     legs: Tuple[PlatformLeg, ...] = field(default=(), compare=False)
-    # The reference body's pose angle when `angle` is relative to it (else None).
+    # The reference body's pose angle when `angle` is relative to it (else None); then
+    # `position` is in the reference body's frame, in c_phi, s_phi (cos, sin of `angle`).
     relative_to: Optional[str] = field(default=None, compare=False)
+    # How the reference body sits (a two-force step: pinned to the base at `pin_base`, its
+    # point `pin_ref`, the leg `leg`'s platform joint on the line from the pin through the
+    # base point `toward`, at the signed distance of that leg's length): (pin_base,
+    # pin_ref, toward, leg); read by `kcm check` to seed its verification.
+    pivot: Optional[Tuple] = field(default=None, compare=False)
 
     @property
     def poly(self) -> sympy.Expr:

@@ -403,11 +403,13 @@ def framework_condition(mech: Mechanism, kcm: KCM, support: Support,
     if fw is None:
         return None
     pins, bars = fw
-    reference, steps = mech.base, []
+    reference, steps, through = mech.base, [], None
     while True:
         red = reduce_step(reference, pins, bars)
         if red is None:
             break
+        if red[0] != reference:  # the base's two-force step: the strut's line through the pin
+            through = (red[0], red[4][0][1], [b for b in red[2] if b not in bars][0])
         reference, pins, bars, step, _ = red
         steps.append(step)
     order = {l: i for i, l in enumerate(kcm.pose.links)}
@@ -442,8 +444,16 @@ def framework_condition(mech: Mechanism, kcm: KCM, support: Support,
     if kind == "platform":
         exprs = [x for l in legs for x in l.anchor + l.point] + list(lets_sym)
         alg = _Algebra(exprs, [T, C_PHI, S_PHI])
-        eq, _ = fk_equation(legs, lets_sym, alg)
+        eq, position = fk_equation(legs, lets_sym, alg)
+        position = tuple(alg.expr(p) for p in position)
         lengths = [l.length for l in legs]
+        pivot = None
+        if through is not None and through[0] == reference:
+            virtual = through[2]
+            k = next(i for i, b in enumerate(bars) if b is virtual)
+            pin = mech.joint(virtual.end_joints[1])
+            pivot = (tuple(pin.point_on(mech.base)), tuple(pin.point_on(reference)),
+                     tuple(through[1]), k)
         parts = tuple(PlatformLeg("distance", l.anchor, l.point, None, sym)
                       for l, sym in zip(legs, lets_sym))
     else:
@@ -453,6 +463,7 @@ def framework_condition(mech: Mechanism, kcm: KCM, support: Support,
         lengths = [g[3] for g in geo]
         parts = tuple(PlatformLeg("pair", g[0], g[1], None, sym, g[2])
                       for g, sym in zip(geo, lets_sym))
+        position, pivot = None, None
     if not eq:
         return None
     coeffs, terms = in_t(eq, alg, deadline)
@@ -460,7 +471,11 @@ def framework_condition(mech: Mechanism, kcm: KCM, support: Support,
     if all(c == 0 for c in coeffs):
         return None
     disc = _discriminant(coeffs, t, terms, deadline)
-    part = DoubleRoot(coeffs, t, angle, disc, None, parts, relative)
+    if relative is None and position is not None:
+        trig = {C_PHI: sympy.cos(kcm.pose.theta(bodies[0])),
+                S_PHI: sympy.sin(kcm.pose.theta(bodies[0]))}
+        position = tuple(p.xreplace(trig) for p in position)
+    part = DoubleRoot(coeffs, t, angle, disc, position, parts, relative, pivot)
     lets = tuple(Let(sym, length) for sym, length in zip(lets_sym, lengths))
     joints = joint_order(mech, support.joints)
     fib = fiber(mech, support.links, joints)
