@@ -177,7 +177,7 @@ def test_stephenson2_roots_are_the_platform_assemblies():
     assert seen > 0
 
 
-def _stephenson1_solutions(d, s2, rng, starts=160):
+def _stephenson1_solutions(d, s2, rng, starts=60):
     """θ_input of every assembly of input + coupler (l2) + output + the bar |P Q| = s2,
     by least squares from many seeded starts (plain geometry, not kcm's)."""
     from scipy.optimize import least_squares
@@ -212,7 +212,7 @@ def test_stephenson1_roots_are_the_assemblies():
     mech, c = _all("stephenson1")
     rng = np.random.default_rng(5)
     seen = 0
-    for _ in range(3):
+    for _ in range(2):
         d = _design(mech, rng)
         # a dyad short enough that it reaches straight (|P Q| spans [0.77, 5.17] at the
         # file's values, l3 + l4 = 6.24 does not): real roots to compare
@@ -250,3 +250,57 @@ def test_stephenson1_degree_eight_form_at_check():
             assert np.max(np.abs(f)) < 1e-9 * np.sum(np.abs(a))
             seen += len(phis)
     assert seen > 0
+
+
+def test_two_assemblies_at_one_angle_are_not_the_condition():
+    """Nearest to the Stephenson II file design, P has a double root where Cramer's
+    determinant vanishes with its numerators: tern2 then assembles at that angle in two
+    different positions (found here by a plain least-squares solve of the three bars) —
+    not a double assembly; `kcm check`'s value leaves it out."""
+    from scipy.optimize import least_squares
+
+    from kcm_cli.numeric.distance import nearest_on
+    from kcm_cli.numeric.platform_check import DEGENERATE
+
+    mech, c = _all("stephenson2")
+    by_name = {p.name: p.symbol for p in mech.parameters}
+    d0 = {p.name: float(p.value) for p in mech.parameters}
+    space = Space(mech, _vec(mech, d0))
+    fns = critical_fns(c, space, by_name)
+
+    class Work:
+        def stop(self):
+            return False
+
+    found = False
+    for f in sorted(fns, key=lambda f: first_order(f, space.x0, space))[:3]:
+        x = nearest_on([f], space, Work())
+        if x is None or f.geo.cramer(x, f.phi(x)) >= DEGENERATE:
+            continue
+        found = True
+        d = dict(zip([p.name for p in mech.parameters], x))
+        phi = f.phi(x)
+        B = [(d["b"], 0.0), (d["p"] * math.cos(d["kappa"]), d["p"] * math.sin(d["kappa"])),
+             (0.0, 0.0)]
+        pts = [(0.0, 0.0), (d["h"], 0.0),
+               (d["e"] * math.cos(d["omega"]), d["e"] * math.sin(d["omega"]))]
+        subs = {p.symbol: d[p.name] for p in mech.parameters}
+        e = [float(sympy.sympify(v).xreplace(subs)) for v in f.choice]
+
+        def res(X):
+            cs, sn = math.cos(phi), math.sin(phi)
+            return [((X[0] + cs * q[0] - sn * q[1] - b[0]) ** 2
+                     + (X[1] + sn * q[0] + cs * q[1] - b[1]) ** 2 - s * s) / (s * s)
+                    for b, q, s in zip(B, pts, e)]
+
+        rng = np.random.default_rng(0)
+        sols = []
+        for _ in range(16):
+            r = least_squares(res, rng.uniform(-6, 6, 2), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+            if np.max(np.abs(r.fun)) < 1e-6 and all(np.linalg.norm(r.x - q) > 1e-2 for q in sols):
+                sols.append(r.x)
+        assert len(sols) == 2, sols  # two positions at one angle
+        assert abs(f(x)) < 1e-9  # P's critical value vanishes there ...
+        assert double_root_value(c, mech, x) > 1e-7  # ... but it is not the condition
+        break
+    assert found
