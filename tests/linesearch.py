@@ -222,4 +222,9 @@ def on_condition(cond, kcm, mech, found, rng) -> float:
         return r * FACTOR_TOL / SYSTEM_TOL  # on the factor scale
     if cond.compact == "every design":
         return 0.0
+    from kcm_cli.numeric.platform_check import double_root_of, double_root_value
+
+    if double_root_of(cond) is not None:  # P(t) has a double real root: its critical values
+        delta = np.array([found.design[p.name] for p in mech.parameters], float)
+        return double_root_value(cond, mech, delta)
     return np.inf
