@@ -111,23 +111,9 @@ def angle_motion(curves: Sequence[np.ndarray], closed: Sequence[bool]) -> Tuple[
     >>> turns, round(lo, 3), round(hi, 3)
     (False, -0.2, 0.8)
     """
-    covered = np.zeros(_BINS, dtype=bool)
-    values = []
-    for a, c in zip(curves, closed):
-        a = np.asarray(a, float)
-        if len(a) == 0:
-            continue
-        values.append(a)
-        nxt = np.roll(a, -1) if c else a[1:]
-        cur = a if c else a[:-1]
-        d = np.mod(nxt - cur + math.pi, TWO_PI) - math.pi
-        start = np.where(d >= 0, cur, cur + d)
-        i0 = np.floor(np.mod(start, TWO_PI) / TWO_PI * _BINS).astype(int)
-        n = np.ceil(np.abs(d) / TWO_PI * _BINS).astype(int) + 1
-        for s, k in zip(i0, n):
-            idx = (s + np.arange(k)) % _BINS
-            covered[idx] = True
-        covered[np.floor(np.mod(a, TWO_PI) / TWO_PI * _BINS).astype(int) % _BINS] = True
+    arrays = [np.asarray(a, float) for a in curves]
+    values = [a for a in arrays if len(a)]
+    covered = _coverage(arrays, closed)
     if not values:
         return False, None
     if covered.all():
@@ -293,6 +279,8 @@ def _gaps(covered: np.ndarray, wider: float) -> List[Tuple[float, float]]:
 
 
 def _coverage(values: Sequence[np.ndarray], closed: Sequence[bool]) -> np.ndarray:
+    """The bins of the circle an angle sweeps along the curves (consecutive points joined
+    by their short arc; closed curves also last to first)."""
     covered = np.zeros(_BINS, dtype=bool)
     for a, c in zip(values, closed):
         if len(a) == 0:
