@@ -516,7 +516,10 @@ def _relative_pose(cond: Condition, part: DoubleRoot, fn: CriticalValue, x, mech
 
 EXACT = 2  # critical values whose exact distance is computed (nearest to first order) ...
 MORE = 4  # ... and up to this many when within 1.5 × the nearest exact distance
-DEGENERATE = 1e-6  # `cramer_ratio` below this: a spurious double root, skipped
+# `cramer_ratio` below this: a spurious double root, skipped. Seen at the nearest designs of
+# the catalogue and literature files: spurious 1.6e-8 … 5.1e-6 (Stephenson II's nearest,
+# 5.1e-6, passed a 1e-6 threshold), real ones 0.45 … 0.62.
+DEGENERATE = 1e-4
 
 
 def double_root_candidates(cond: Condition, space: Space, by_name, work, mech):
@@ -547,7 +550,12 @@ def double_root_candidates(cond: Condition, space: Space, by_name, work, mech):
             looked += 1
             continue
         if f.geo.cramer(x, f.phi(x)) < DEGENERATE:
-            continue  # two assemblies at one angle, not a double assembly (cramer_ratio)
+            # two assemblies at one angle, not a double assembly (cramer_ratio): looked at
+            # further down the list until a real one is found, then counted like one (on
+            # the 3-RPR five such searches came after the three nearest real ones: 2.5 s)
+            if cands and looked >= EXACT:
+                looked += 1
+            continue
         looked += 1
         try:
             pose = platform_pose(cond, f, x, mech)

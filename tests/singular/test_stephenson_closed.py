@@ -273,9 +273,12 @@ def test_two_assemblies_at_one_angle_are_not_the_condition():
             return False
 
     found = False
-    for f in sorted(fns, key=lambda f: first_order(f, space.x0, space))[:3]:
-        x = nearest_on([f], space, Work())
-        if x is None or f.geo.cramer(x, f.phi(x)) >= DEGENERATE:
+    near = [(f, nearest_on([f], space, Work()))
+            for f in sorted(fns, key=lambda f: first_order(f, space.x0, space))[:3]]
+    near = sorted(((f.geo.cramer(x, f.phi(x)), n, f, x) for n, (f, x) in enumerate(near)
+                   if x is not None), key=lambda t: t[:2])  # the most degenerate first
+    for ratio, _, f, x in near[:1]:
+        if ratio >= DEGENERATE:
             continue
         found = True
         d = dict(zip([p.name for p in mech.parameters], x))
