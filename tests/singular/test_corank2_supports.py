@@ -170,7 +170,7 @@ def pair_witness(mech, cond, seed=0):
 @pytest.mark.slow
 @pytest.mark.parametrize("six", ["watt2", "watt1"])
 def test_corank2_of_a_multiloop_support_and_a_loop(six):
-    from kcm_cli.numeric.witness import check_system, relative_residual
+    from kcm_cli.numeric.witness import relative_residual
 
     mech = with_fourbar(LITERATURE / f"{six}.yaml")
     a = analyse(mech)
@@ -186,12 +186,10 @@ def test_corank2_of_a_multiloop_support_and_a_loop(six):
     kcm, (u, delta, lams), rel = pair_witness(mech, c)
     assert rel[-2] < 1e-7 and rel[-1] < 1e-7  # two vanishing singular values
     assert rel[-3] > 1e-7  # and no more: corank exactly 2 there
-    if six == "watt2":  # explicit: the pinned closed form and the four-bar's factors
-        assert c.all_of is not None and c.system is None
-        assert relative_residual(c.all_of, mech, delta) < 1e-6
-    else:  # Watt I's all-joints component is its chains' system
-        assert c.system is not None
-        assert check_system(c, mech, kcm, u, delta, lams) < 1e-6
+    # both explicit (the pinned resultant of the Watt II, the two-force step and pinned
+    # resultant of the Watt I: singular/elimination.py) with the four-bar's factors
+    assert c.all_of is not None and c.system is None
+    assert relative_residual(c.all_of, mech, delta) < 1e-6
 
 
 def test_disjoint_pair_off_the_condition():
