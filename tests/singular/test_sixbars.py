@@ -296,23 +296,30 @@ def test_watt1_factor_designs_are_oracle_singular(watt1):
     and every link then places): each design solved onto a factor is singular by the
     independent oracle (tests/oracle: F and its derivatives only)."""
     import cases
-    import oracle as O
 
     mech, c = watt1
     d0 = cases.file_design("watt1.yaml")
     model = cases.model("watt1.yaml")
     # The root nearest the file's l4: far roots can leave a C-space of one isolated point
     # (|P Q| at its maximum equal to l4 − l3), singular but out of reach of sampling.
+    assert _oracle_singular_on_factors(mech, c.factors, model, d0, "l4") == len(c.factors)
+
+
+def _oracle_singular_on_factors(mech, factors, model, d0, name: str) -> int:
+    """For each factor with a real root in the parameter `name`, the design with the root
+    nearest d0's value is singular by the oracle (600 samples); how many factors had one."""
+    import oracle as O
+
     n = 0
-    for f in c.factors:
-        roots = _roots_in(mech, f, d0, "l4")
+    for f in factors:
+        roots = _roots_in(mech, f, d0, name)
         if not roots:
             continue
-        v = min(roots, key=lambda r: abs(r - d0["l4"]))
-        ok, verdict = O.is_singular(model, dict(d0, l4=v), samples=600)
+        v = min(roots, key=lambda r: abs(r - d0[name]))
+        ok, verdict = O.is_singular(model, dict(d0, **{name: v}), samples=600)
         assert ok, (v, verdict.reason)
         n += 1
-    assert n == len(c.factors)
+    return n
 
 
 def test_chain_of_two_factor_designs_are_oracle_singular():
@@ -330,13 +337,4 @@ def test_chain_of_two_factor_designs_are_oracle_singular():
     model = cases.model("gen:chain:2")
     d0 = oracle_design = O.design_dict(model, O.design_vector(model))
     assert oracle_design == {p.name: p.value for p in mech.parameters}
-    n = 0
-    for f in c.factors:
-        roots = _roots_in(mech, f, d0, "c2")
-        if not roots:
-            continue
-        v = min(roots, key=lambda r: abs(r - d0["c2"]))
-        ok, verdict = O.is_singular(model, dict(d0, c2=v), samples=600)
-        assert ok, (v, verdict.reason)
-        n += 1
-    assert n >= 2
+    assert _oracle_singular_on_factors(mech, c.factors, model, d0, "c2") >= 2
