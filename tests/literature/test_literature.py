@@ -252,26 +252,12 @@ def test_all_legs_is_a_double_assembly(name, measure):
     assert measure(cases.file_design(name)) > 1e-3
 
 
-def _rrr_legs12_designs():
-    """3rrr_general.yaml at the file's lengths with b2x solved from each legs-1-2 factor
-    b2x = e1 l1 + e4 l4 + ea a2x + e5 l5 + e2 l2 (B1 B2 stays the x axis)."""
-    d = cases.file_design("3rrr_general.yaml")
-    out = []
-    for e1, e4, ea, e5, e2 in __import__("itertools").product((1, -1), repeat=5):
-        b = e1 * d["l1"] + e4 * d["l4"] + ea * d["a2x"] + e5 * d["l5"] + e2 * d["l2"]
-        if b > 0.3:
-            dd = dict(d, b2x=b)
-            reg = [r for r in facts.rrr_two_legs_region(dd, 1, 2) if r["value"] < 1e-12]
-            out.append(((e1, e4, ea, e5, e2), dd, any(r["closes"] for r in reg)))
-    return out
-
-
 def test_rrr_loop_factor_singular_iff_third_leg_closes():
     """Issue 9, item 1, on the general 3-RRR: a design on a two-leg loop factor is singular
     exactly when the third leg closes at the flattened configuration (explicit region,
     facts.rrr_two_legs_region) — here one design each way."""
     m = cases.model("3rrr_general.yaml")
-    designs = _rrr_legs12_designs()
+    designs = cases.rrr_legs12_designs()
     closing = [x for x in designs if x[2]]
     failing = [x for x in designs if not x[2]]
     assert closing and failing
@@ -283,7 +269,7 @@ def test_rrr_loop_factor_singular_iff_third_leg_closes():
 @pytest.mark.slow
 def test_rrr_loop_factor_region_every_sign():
     m = cases.model("3rrr_general.yaml")
-    for signs, dd, closes in _rrr_legs12_designs():
+    for signs, dd, closes in cases.rrr_legs12_designs():
         sing, ev = O.is_singular(m, dd)
         assert sing == closes, (signs, ev.reason)
 

@@ -69,3 +69,21 @@ def construction_support(name: str, support: tuple, seed: int = 0):
     """A constructed design with a self-stress on `support` (for generated mechanisms)."""
     return oracle.construct_singular_design(model(name), list(support), seed=seed,
                                             attempts=32, max_distance=3.0, first=True)
+
+
+def rrr_legs12_designs():
+    """3rrr_general.yaml at the file's lengths with b2x solved from each legs-1-2 factor
+    b2x = e1 l1 + e4 l4 + ea a2x + e5 l5 + e2 l2 (B1 B2 stays the x axis; the factor audit
+    of FINDINGS): [(signs, design, whether the third leg closes)] by the hand-derived
+    `facts.rrr_two_legs_region`."""
+    import itertools
+
+    d = file_design("3rrr_general.yaml")
+    out = []
+    for e1, e4, ea, e5, e2 in itertools.product((1, -1), repeat=5):
+        b = e1 * d["l1"] + e4 * d["l4"] + ea * d["a2x"] + e5 * d["l5"] + e2 * d["l2"]
+        if b > 0.3:
+            dd = dict(d, b2x=b)
+            reg = [r for r in facts.rrr_two_legs_region(dd, 1, 2) if r["value"] < 1e-12]
+            out.append(((e1, e4, ea, e5, e2), dd, any(r["closes"] for r in reg)))
+    return out

@@ -126,29 +126,13 @@ def test_every_constructed_component_is_singular(name, cid):
         assert not r.regular and r.margin == 0.0, (factor, [c.note for c in r.conditions])
 
 
-def _rrr_legs12_designs():
-    """3rrr_general.yaml at the file's lengths with b2x solved from each legs-1-2 factor
-    (the factor audit of FINDINGS): (signs, design, third leg closes)."""
-    import itertools
-
-    d = cases.file_design("3rrr_general.yaml")
-    out = []
-    for e1, e4, ea, e5, e2 in itertools.product((1, -1), repeat=5):
-        b = e1 * d["l1"] + e4 * d["l4"] + ea * d["a2x"] + e5 * d["l5"] + e2 * d["l2"]
-        if b > 0.3:
-            dd = dict(d, b2x=b)
-            reg = [r for r in facts.rrr_two_legs_region(dd, 1, 2) if r["value"] < 1e-12]
-            out.append(((e1, e4, ea, e5, e2), dd, any(r["closes"] for r in reg)))
-    return out
-
-
 def test_rrr_loop_factor_verdict_follows_the_region_one_each_way():
     """Issue 9's "11 of 47 factors have no singular configuration": a design on a two-leg
     loop factor is singular iff the third leg closes (facts.rrr_two_legs_region) — one
     design each way, the check of that loop's condition."""
     name = "3rrr_general.yaml"
     kid = condition_for(name, ("J1", "J2", "J4", "J5", "J7", "J8"))
-    designs = _rrr_legs12_designs()
+    designs = cases.rrr_legs12_designs()
     for signs, dd, closes in ([x for x in designs if x[2]][:1]
                               + [x for x in designs if not x[2]][:1]):
         r = check_design(mech_of(name), restricted(name, kid), dd)
@@ -160,7 +144,7 @@ def test_rrr_loop_factor_verdict_follows_the_region_every_sign():
     name = "3rrr_general.yaml"
     kid = condition_for(name, ("J1", "J2", "J4", "J5", "J7", "J8"))
     m = cases.model(name)
-    for signs, dd, closes in _rrr_legs12_designs():
+    for signs, dd, closes in cases.rrr_legs12_designs():
         r = check_design(mech_of(name), restricted(name, kid), dd)
         assert r.regular != closes, (signs, r.conditions[0].note)
         sing, ev = O.is_singular(m, dd)
